@@ -1,0 +1,27 @@
+"""ancf: fully-parameterized ANCF plate elements (Matikainen, Mikkola & Schwab 2009).
+
+Build a mesh, pick an element and a material, constrain, load, solve:
+
+>>> import ancf
+>>> mesh = ancf.rectangle(1.0, 0.1, 8, 1, thickness=0.01)
+>>> model = ancf.Model(mesh, ancf.Material(E=2.1e11, nu=0.0), element="P48")
+>>> _ = model.fix(mesh.edge("x0"), "all")
+>>> _ = model.add_point_force(mesh.nearest_node((1.0, 0.0, 0.0)), (0.0, 0.0, -1.0))
+>>> result = model.solve_static(linear=True)
+>>> bool(result.displacement(mesh.nearest_node((1.0, 0.0, 0.0)))[2] < 0)
+True
+"""
+from .elements import ElementVariant, element_names, get_element
+from .errors import (AncfError, ConstraintError, ConvergenceError, LoadError, MaterialError,
+                     MeshError, SolverError)
+from .materials import Material
+from .mesh import Mesh, cylindrical_panel, quad_mesh, rectangle
+from .model import Model
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AncfError", "ConstraintError", "ConvergenceError", "ElementVariant", "LoadError", "Material",
+    "MaterialError", "Mesh", "MeshError", "Model", "SolverError", "cylindrical_panel",
+    "element_names", "get_element", "quad_mesh", "rectangle",
+]

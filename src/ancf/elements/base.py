@@ -1,0 +1,103 @@
+"""Element variants: how to add one, and the generic kernel that evaluates every variant.
+
+Checklist for a new variant (one file in ``ancf/elements/``):
+
+1. Subclass :class:`ElementVariant` and set ``name`` (the string users pass as
+   ``element=``); subclassing registers it, so the CLI, the case files and the tests see it.
+2. ``constitutive(material)``: the 6 x 6 Voigt matrix D of its St. Venant-Kirchhoff law
+   (S = D E), or override ``stress`` for a nonlinear law.
+3. Optionally ``strain(tables, e_el)`` and ``geometric(tables, e_el, aux, S_w)`` when the
+   variant forms its strains differently (assumed strains, other sampling points). The
+   defaults are the Green strain of Eq. 12 at the quadrature points.
+4. The kernel :func:`ElementVariant.response` then gives F_e (Eq. 21), the exact tangent
+   and the strain energy; assembly, solvers and I/O never look at the variant's name.
+"""
+import numpy as np
+
+from .. import kinematics as kin
+
+_REGISTRY = {}
+
+
+class ElementVariant:
+    """Base class of the element variants (see the module docstring for the checklist)."""
+
+    name = None
+    description = ""
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if cls.name:
+            _REGISTRY[cls.name] = cls
+
+    # -- what a variant defines ------------------------------------------------------
+    def constitutive(self, material):
+        """6 x 6 Voigt matrix D with S = D E. [Pa]"""
+        raise NotImplementedError
+
+    def prepare(self, mesh, tables):
+        """Hook for state-independent data a variant needs (tying points, projections)."""
+        return None
+
+    def strain(self, tables, e_el, data=None):
+        """Voigt Green strain E (e, q, 6), its variation dE (e, q, 6, 16, 3) and auxiliary
+        data for ``geometric`` (here F), at the quadrature points (Eq. 12-13)."""
+        F = kin.deformation_gradient(tables.B, e_el)
+        return kin.green_strain(F), kin.green_strain_variation(tables.B, F), F
+
+    def geometric(self, tables, e_el, aux, S_w, data=None):
+        """sum_I S_I d^2 E_I / de de per element, (e, 16, 16) (times the 3 x 3 identity)."""
+        return kin.green_geometric(tables.B, S_w)
+
+    def stress(self, E, D):
+        """Second Piola-Kirchhoff stress S = D E (Voigt) and the material tangent dS/dE."""
+        return E @ D, D
+
+    # -- the generic kernel ----------------------------------------------------------
+    def response(self, tables, e_el, D, tangent=True, data=None):
+        """Element elastic forces F_e = int S : dE/de dV (Eq. 21) [N], their exact tangent
+        dF_e/de [N/m] and the strain energy [J].
+
+        Shape: e_el (e, 16, 3) -> f (e, 16, 3), K (e, 48, 48) or None, W (e,).
+        """
+        E, dE, aux = self.strain(tables, e_el, data)
+        S, C = self.stress(E, D)
+        dV = tables.dV
+        S_w = S * dV[..., None]
+        ne, nq = E.shape[:2]
+        A = dE.reshape(ne, nq * 6, 48)
+        f = np.einsum("eI,eIm->em", S_w.reshape(ne, nq * 6), A).reshape(ne, 16, 3)
+        W = 0.5 * np.einsum("eqI,eqI->e", E, S_w)
+        if not tangent:
+            return f, None, W
+        CA = np.einsum("IJ,eqJm->eqIm", C, dE.reshape(ne, nq, 6, 48)) * dV[..., None, None]
+        K = A.transpose(0, 2, 1) @ CA.reshape(ne, nq * 6, 48)  # material part (e, 48, 48)
+        Kg = self.geometric(tables, e_el, aux, S_w, data)  # (e, 16, 16)
+        K4 = K.reshape(ne, 16, 3, 16, 3)
+        for c in range(3):
+            K4[:, :, c, :, c] += Kg
+        return f, K, W
+
+    def stresses(self, tables, e_el, D, data=None):
+        """Green strain E and second Piola-Kirchhoff stress S at the quadrature points, (e, q, 6)."""
+        E, _, _ = self.strain(tables, e_el, data)
+        return E, self.stress(E, D)[0]
+
+    def __repr__(self):
+        return f"<element {self.name}: {self.description}>"
+
+
+def get_element(name):
+    """The registered element variant called ``name`` (an instance)."""
+    if isinstance(name, ElementVariant):
+        return name
+    try:
+        return _REGISTRY[name]()
+    except KeyError:
+        raise ValueError(f"element {name!r}: unknown; registered variants are "
+                         f"{', '.join(sorted(_REGISTRY))}") from None
+
+
+def element_names():
+    """Names of every registered element variant, sorted."""
+    return sorted(_REGISTRY)

@@ -1,0 +1,33 @@
+"""Exceptions: every failure of ``ancf`` is an :class:`AncfError` naming the problem."""
+
+
+class AncfError(Exception):
+    """Base class of all errors raised by ancf."""
+
+
+class MaterialError(AncfError, ValueError):
+    """An invalid material parameter (names the parameter and the admissible range)."""
+
+
+class MeshError(AncfError, ValueError):
+    """An invalid mesh: no elements, non-positive thickness, bad connectivity."""
+
+
+class ConstraintError(AncfError, ValueError):
+    """Constraints that leave rigid-body motion free or name unknown nodes/coordinates."""
+
+
+class LoadError(AncfError, ValueError):
+    """A load on a non-existent node or with a malformed value."""
+
+
+class ConvergenceError(AncfError, RuntimeError):
+    """A nonlinear iteration that did not converge; ``history`` holds the residual norms."""
+
+    def __init__(self, message, history=None):
+        super().__init__(message)
+        self.history = list(history or [])
+
+
+class SolverError(AncfError, RuntimeError):
+    """A linear solve that failed (singular matrix, non-finite values)."""

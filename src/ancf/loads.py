@@ -1,0 +1,150 @@
+"""Consistent external loads (Eq. 18-19, 23): body force, gravity, pressure, point force, and
+the configuration-dependent conservative end moment with its exact tangent."""
+import numpy as np
+
+from .basis import effective_shape
+from .errors import LoadError
+from .quadrature import gauss_legendre
+
+
+def _vector3(name, value):
+    v = np.asarray(value, dtype=float)
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise LoadError(f"{name} = {value!r}: expected three finite numbers")
+    return v
+
+
+def body_force(model, b):
+    """F_ext = int S^T b dV (Eq. 19) for a uniform body force ``b`` [N/m^3]. Shape: (n_dof,)."""
+    b = _vector3("body force b", b)
+    t = model.tables
+    f = np.einsum("eqk,eq,c->ekc", t.S, t.dV, b)
+    return model.dofmap.scatter_vector(f)
+
+
+def pressure(model, q, order=4):
+    """Dead pressure ``q`` [N/m^2] on the mid-surface (zeta = 0) along the reference unit
+    normal (+z for a flat plate in the xy-plane): F = int_A q n S(zeta=0) dA. Shape: (n_dof,)."""
+    q = float(q)
+    if not np.isfinite(q):
+        raise LoadError(f"pressure q = {q!r}: expected a finite number in N/m^2")
+    x, w = gauss_legendre(order)
+    X, Y = np.meshgrid(x, x, indexing="xy")
+    pts = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    wts = np.outer(w, w).ravel()
+    mesh = model.mesh
+    S, dS = effective_shape(mesh, pts)
+    e0 = model.dofmap.gather(model.e0)
+    g1 = np.einsum("ekc,eqk->eqc", e0, dS[..., 0])
+    g2 = np.einsum("ekc,eqk->eqc", e0, dS[..., 1])
+    nA = np.cross(g1, g2) * wts[None, :, None]  # normal times area weight
+    f = q * np.einsum("eqk,eqc->ekc", S, nA)
+    return model.dofmap.scatter_vector(f)
+
+
+def point_force(model, node, force):
+    """A force [N] on the position coordinates of ``node``. Shape: (n_dof,)."""
+    force = _vector3("point force", force)
+    node = int(node)
+    if not 0 <= node < model.mesh.n_nodes:
+        raise LoadError(f"point force: node {node} does not exist (0..{model.mesh.n_nodes - 1})")
+    f = np.zeros(model.mesh.n_dof)
+    f[12 * node:12 * node + 3] = force
+    return f
+
+
+class EndMoment:
+    """Conservative moment ``M`` [N m] about ``axis`` on the end section through ``nodes``.
+
+    Its potential is M theta, theta the mean rotation (about ``axis``) of the nodal fibre
+    vectors r_z projected on the plane normal to ``axis``, measured from their initial
+    directions and tracked continuously across load steps (so theta may exceed 2 pi).
+    Nodal weights are the trapezoidal shares of the edge, consistent with the linear
+    interpolation of r_z along an element edge. Gives the generalized force M d theta/de
+    and its tangent M d^2 theta/de^2 (symmetric).
+    """
+
+    def __init__(self, model, nodes, M, axis):
+        nodes = np.atleast_1d(np.asarray(nodes))
+        if nodes.size == 0 or not np.issubdtype(nodes.dtype, np.integer):
+            raise LoadError("end moment: give a non-empty list of node indices")
+        if nodes.min() < 0 or nodes.max() >= model.mesh.n_nodes:
+            raise LoadError(f"end moment: node(s) outside 0..{model.mesh.n_nodes - 1}")
+        self.M = float(M)
+        if not np.isfinite(self.M):
+            raise LoadError(f"end moment M = {M!r}: expected a finite number in N m")
+        n = _vector3("end moment axis", axis)
+        if np.linalg.norm(n) == 0:
+            raise LoadError("end moment axis: must be a non-zero vector")
+        self.n = n / np.linalg.norm(n)
+        self.nodes = nodes
+        self.dofs = (12 * nodes[:, None] + 9 + np.arange(3)).ravel()  # r_z of each node
+        X = model.mesh.nodes[nodes]
+        self.weights = _edge_weights(X)
+        d0 = model.e0[self.dofs].reshape(-1, 3)
+        u = d0 - np.outer(d0 @ self.n, self.n)
+        norm = np.linalg.norm(u, axis=1)
+        if np.any(norm < 1e-12):
+            raise LoadError("end moment: a fibre vector r_z is parallel to the moment axis")
+        self.u = u / norm[:, None]
+        self.v = np.cross(self.n, self.u)
+        self.theta_ref = np.zeros(len(nodes))  # continuous branch of the angles
+        self.scale = 1.0
+
+    def angles(self, e):
+        d = np.asarray(e)[self.dofs].reshape(-1, 3)
+        x = np.einsum("nc,nc->n", d, self.u)
+        y = np.einsum("nc,nc->n", d, self.v)
+        raw = np.arctan2(y, x)
+        theta = self.theta_ref + np.angle(np.exp(1j * (raw - self.theta_ref)))
+        return theta, x, y
+
+    def commit(self, e):
+        """Accept configuration ``e`` as the new reference branch of the angles."""
+        self.theta_ref = self.angles(e)[0]
+
+    def potential(self, e):
+        return self.M * np.dot(self.weights, self.angles(e)[0])
+
+    def force(self, e):
+        """Generalized force M d theta / de. Shape: (n_dof,)."""
+        _, x, y = self.angles(e)
+        r2 = x * x + y * y
+        g = (x[:, None] * self.v - y[:, None] * self.u) / r2[:, None]
+        f = np.zeros(len(e))
+        f[self.dofs] = (self.M * self.weights[:, None] * g).ravel()
+        return f
+
+    def stiffness(self, e):
+        """Load stiffness M d^2 theta / de^2 as (rows, cols, values) triplets."""
+        _, x, y = self.angles(e)
+        r4 = (x * x + y * y) ** 2
+        uu = np.einsum("ni,nj->nij", self.u, self.u)
+        vv = np.einsum("ni,nj->nij", self.v, self.v)
+        uv = np.einsum("ni,nj->nij", self.u, self.v)
+        H = ((2 * x * y / r4)[:, None, None] * (uu - vv)
+             + ((y * y - x * x) / r4)[:, None, None] * (uv + uv.transpose(0, 2, 1)))
+        H *= (self.M * self.weights)[:, None, None]
+        d = self.dofs.reshape(-1, 3)
+        rows = np.repeat(d, 3, axis=1).ravel()
+        cols = np.tile(d, (1, 3)).ravel()
+        return rows, cols, H.ravel()
+
+
+def _edge_weights(X):
+    """Trapezoidal weights (summing to 1) of nodes along a straight edge."""
+    if len(X) == 1:
+        return np.ones(1)
+    direction = X[-1] - X[0]
+    if np.linalg.norm(direction) == 0:
+        return np.full(len(X), 1.0 / len(X))
+    s = (X - X[0]) @ direction
+    order = np.argsort(s)
+    ss = s[order]
+    w_sorted = np.zeros(len(X))
+    seg = np.diff(ss)
+    w_sorted[:-1] += seg / 2
+    w_sorted[1:] += seg / 2
+    w = np.empty(len(X))
+    w[order] = w_sorted
+    return w / w.sum()

@@ -1,0 +1,202 @@
+"""The model: mesh + material + element variant + constraints + loads (Eq. 17, 19, 21-22)."""
+import numpy as np
+import scipy.sparse as sp
+
+from . import loads as _loads
+from .assembly import DofMap
+from .basis import Tables
+from .constraints import NAMES, coordinate_offsets, node_dofs
+from .elements import get_element
+from .errors import ConstraintError, LoadError
+from .materials import Material
+
+
+class Model:
+    """A plate model ready to solve.
+
+    ``mesh``: :class:`ancf.mesh.Mesh`; ``material``: :class:`ancf.Material`; ``element``:
+    the name of a registered variant ("P48", "P48ps", ...). ``order`` is the Gauss rule
+    (n_xi, n_eta, n_zeta) for the elastic forces and the tangent, ``mass_order`` the one for
+    the mass matrix and body loads (default: the same 4 x 4 x 2, exact for a flat rectangle).
+    """
+
+    def __init__(self, mesh, material, element="P48", order=(4, 4, 2), mass_order=None):
+        if not isinstance(material, Material):
+            raise TypeError("material: expected an ancf.Material")
+        self.mesh = mesh
+        self.material = material
+        self.element = get_element(element)
+        self.tables = Tables(mesh, order)
+        self.mass_tables = self.tables if mass_order in (None, tuple(order)) else Tables(mesh, mass_order)
+        self.dofmap = DofMap(mesh)
+        self.D = self.element.constitutive(material)
+        self.element_data = self.element.prepare(mesh, self.tables)
+        self.e0 = mesh.e0.reshape(-1).copy()
+        self._fixed = {}  # global index -> prescribed value
+        self._F_const = np.zeros(mesh.n_dof)
+        self._dependent_loads = []
+        self._load_log = []
+        self._M = None
+
+    # -- description ---------------------------------------------------------------
+    @property
+    def n_dof(self):
+        return self.mesh.n_dof
+
+    def __repr__(self):
+        return (f"Model({self.element.name}, {self.mesh.n_elements} elements, {self.n_dof} coordinates "
+                f"({len(self._fixed)} fixed), {self.material}, loads: {', '.join(self._load_log) or 'none'})")
+
+    @staticmethod
+    def coordinate_names():
+        return NAMES
+
+    # -- constraints ---------------------------------------------------------------
+    def fix(self, nodes, names="all", values=None):
+        """Fix coordinates ``names`` (e.g. ["r3", "ry3"], or groups "r", "rz", "all") of
+        ``nodes`` at their initial values, or at ``values`` (one per node and name, or a scalar
+        broadcast): prescribed coordinates, reached gradually over the load steps."""
+        dofs = node_dofs(nodes, names, self.mesh.n_nodes)
+        if values is None:
+            vals = self.e0[dofs]
+        else:
+            vals = np.broadcast_to(np.asarray(values, dtype=float), (len(np.atleast_1d(nodes)),
+                                   len(coordinate_offsets(names)))).ravel()
+            if not np.all(np.isfinite(vals)):
+                raise ConstraintError("fix: prescribed values must be finite")
+        for d, v in zip(dofs.tolist(), vals.tolist()):
+            old = self._fixed.get(d)
+            if old is not None and old != v:
+                raise ConstraintError(f"coordinate {d} ({NAMES[d % 12]} of node {d // 12}) is fixed twice "
+                                      f"with different values ({old} and {v})")
+            self._fixed[d] = v
+        return self
+
+    def prescribe(self, nodes, names, values):
+        """Prescribe coordinates at given values (alias of :meth:`fix` with ``values``)."""
+        return self.fix(nodes, names, values)
+
+    @property
+    def fixed_dofs(self):
+        return np.array(sorted(self._fixed), dtype=np.int64)
+
+    @property
+    def fixed_values(self):
+        return np.array([self._fixed[d] for d in sorted(self._fixed)], dtype=float)
+
+    @property
+    def free_dofs(self):
+        mask = np.ones(self.n_dof, dtype=bool)
+        mask[self.fixed_dofs] = False
+        return np.flatnonzero(mask)
+
+    # -- loads ---------------------------------------------------------------------
+    def add_body_force(self, b):
+        """Uniform body force b [N/m^3] (Eq. 19)."""
+        self._F_const += _loads.body_force(self, b)
+        self._load_log.append("body force")
+        return self
+
+    def add_gravity(self, g=(0.0, 0.0, -9.81)):
+        """Gravity: body force rho g [N/m^3], g in m/s^2."""
+        self._F_const += _loads.body_force(self, self.material.rho * np.asarray(g, dtype=float))
+        self._load_log.append("gravity")
+        return self
+
+    def add_pressure(self, q):
+        """Dead uniform pressure q [N/m^2] on the mid-surface along the reference normal."""
+        self._F_const += _loads.pressure(self, q)
+        self._load_log.append("pressure")
+        return self
+
+    def add_point_force(self, node, force):
+        """Point force [N] at a node."""
+        self._F_const += _loads.point_force(self, node, force)
+        self._load_log.append("point force")
+        return self
+
+    def add_end_moment(self, nodes, M, axis):
+        """Conservative end moment M [N m] about ``axis`` on the section through ``nodes``."""
+        self._dependent_loads.append(_loads.EndMoment(self, nodes, M, axis))
+        self._load_log.append("end moment")
+        return self
+
+    def add_load_vector(self, F):
+        """A constant generalized force vector (n_dof,) [N]."""
+        F = np.asarray(F, dtype=float)
+        if F.shape != (self.n_dof,) or not np.all(np.isfinite(F)):
+            raise LoadError(f"load vector: expected {self.n_dof} finite numbers")
+        self._F_const += F
+        self._load_log.append("load vector")
+        return self
+
+    @property
+    def constant_load(self):
+        return self._F_const
+
+    @property
+    def dependent_loads(self):
+        return self._dependent_loads
+
+    def external_forces(self, e=None, factor=1.0):
+        """F_ext at configuration e (constant loads plus configuration-dependent ones). [N]"""
+        e = self.e0 if e is None else e
+        F = self._F_const.copy()
+        for load in self._dependent_loads:
+            F += load.force(e)
+        return factor * F
+
+    def load_stiffness(self, e, factor=1.0):
+        """d F_ext / de (CSR) of the configuration-dependent loads, or None."""
+        if not self._dependent_loads:
+            return None
+        parts = [load.stiffness(e) for load in self._dependent_loads]
+        rows, cols, vals = (np.concatenate(p) for p in zip(*parts))
+        return sp.csr_matrix((factor * vals, (rows, cols)), shape=(self.n_dof, self.n_dof))
+
+    # -- element quantities ----------------------------------------------------------
+    def _check_e(self, e):
+        e = self.e0 if e is None else np.asarray(e, dtype=float)
+        if e.shape != (self.n_dof,):
+            raise ValueError(f"e: expected shape ({self.n_dof},), got {e.shape}")
+        return e
+
+    def internal(self, e=None, tangent=True):
+        """Elastic forces F_e(e) [N], tangent K_t = dF_e/de (CSR) [N/m] and strain energy [J]."""
+        e = self._check_e(e)
+        f, K, W = self.element.response(self.tables, self.dofmap.gather(e), self.D, tangent,
+                                        self.element_data)
+        F = self.dofmap.scatter_vector(f)
+        return F, (self.dofmap.scatter_matrix(K) if tangent else None), float(W.sum())
+
+    def elastic_forces(self, e=None):
+        """F_e(e) = int S : dE/de dV (Eq. 21). Shape: (n_dof,) [N]."""
+        return self.internal(e, tangent=False)[0]
+
+    def stiffness_matrix(self, e=None):
+        """Exact tangent stiffness K_t = dF_e/de at e (default e0) as CSR. [N/m]"""
+        return self.internal(e, tangent=True)[1]
+
+    def strain_energy(self, e=None):
+        """W_int = int 1/2 S : E dV. [J]"""
+        return self.internal(e, tangent=False)[2]
+
+    def mass_matrix(self):
+        """Constant consistent mass matrix M = int rho S_m^T S_m dV (Eq. 17), CSR. [kg]"""
+        if self._M is None:
+            t = self.mass_tables
+            M16 = self.material.rho * np.einsum("eqk,eq,eqm->ekm", t.S, t.dV, t.S)
+            self._M = self.dofmap.block_matrix(M16)
+        return self._M
+
+    def strains_and_stresses(self, e=None):
+        """Green strain E and 2nd Piola-Kirchhoff stress S at the quadrature points. (e, q, 6)"""
+        e = self._check_e(e)
+        return self.element.stresses(self.tables, self.dofmap.gather(e), self.D, self.element_data)
+
+    # -- solvers -------------------------------------------------------------------
+    def solve_static(self, steps=1, linear=False, **options):
+        """Nonlinear static equilibrium F_e(e) = F_ext by Newton-Raphson with ``steps`` load
+        steps (``linear=True``: K0 u = F). Returns a :class:`ancf.results.StaticResult`."""
+        from .solvers.static import solve_static
+        return solve_static(self, steps=steps, linear=linear, **options)

@@ -1,0 +1,1 @@
+"""Solvers: sparse linear back ends and the static Newton solver."""

@@ -1,0 +1,117 @@
+"""Sparse linear solves behind one interface: ``factorize(A).solve(b)``.
+
+Back ends: ``pardiso`` (Intel MKL PARDISO via pypardiso; symmetric indefinite LDL^T with
+nested-dissection ordering, the fast default when installed) and ``superlu`` (SciPy's
+SuperLU with a fill-reducing minimum-degree ordering; always available). A singular matrix
+raises :class:`SolverError` instead of returning garbage.
+"""
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..errors import SolverError
+
+try:  # optional, see README: MKL PARDISO is ~10x faster than SuperLU on plate matrices
+    import pypardiso as _pypardiso
+except ImportError:  # pragma: no cover - depends on the installation
+    _pypardiso = None
+
+
+def available_backends():
+    """Names of the linear-solver back ends that can run here."""
+    return (["pardiso"] if _pypardiso is not None else []) + ["superlu"]
+
+
+def default_backend():
+    return available_backends()[0]
+
+
+class Factorization:
+    """A factorised sparse matrix; ``solve(b)`` for one or several right-hand sides."""
+
+    backend = None
+
+    def solve(self, b):
+        raise NotImplementedError
+
+
+class SuperLUFactorization(Factorization):
+    backend = "superlu"
+
+    def __init__(self, A):
+        try:
+            self._lu = spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A")
+        except RuntimeError as exc:  # "Factor is exactly singular"
+            raise SolverError(f"singular matrix ({exc})") from None
+        d = np.abs(self._lu.U.diagonal())
+        if d.min() <= 1e-13 * d.max():
+            raise SolverError(f"singular matrix: pivot ratio {d.min() / d.max():.1e}")
+
+    def solve(self, b):
+        return self._lu.solve(np.asarray(b, dtype=float))
+
+
+class PardisoFactorization(Factorization):
+    backend = "pardiso"
+
+    def __init__(self, A, mtype=-2):
+        A = sp.csr_matrix(A)
+        if A.shape[0] == 0:
+            raise SolverError("empty system: every coordinate is fixed")
+        self._A = sp.triu(A, format="csr") if mtype in (2, -2) else A
+        self._A.sort_indices()
+        self._solver = _pypardiso.PyPardisoSolver(mtype=mtype)
+        self._solver.set_iparm(10, 13)  # pivot perturbation 1e-13 (report, do not hide, singularity)
+        try:
+            self._solver.factorize(self._A)
+        except _pypardiso.pardiso_wrapper.PyPardisoError as exc:
+            raise SolverError(f"singular or indefinite matrix (PARDISO error {exc})") from None
+        perturbed = self._solver.get_iparm(14)
+        if perturbed > 0:
+            self.free()
+            raise SolverError(f"singular matrix: {perturbed} pivot(s) perturbed by PARDISO")
+
+    def solve(self, b):
+        b = np.asarray(b, dtype=float)
+        x = self._solver.solve(self._A, b)
+        return x
+
+    def free(self):
+        solver, self._solver = getattr(self, "_solver", None), None
+        if solver is not None:
+            try:
+                solver.free_memory(everything=True)
+            except Exception:  # pragma: no cover - best effort at interpreter exit
+                pass
+
+    def __del__(self):
+        self.free()
+
+
+def factorize(A, backend=None):
+    """Factorise a symmetric sparse matrix ``A`` with ``backend`` (default: fastest installed)."""
+    backend = backend or default_backend()
+    if backend == "pardiso":
+        if _pypardiso is None:
+            raise SolverError("backend 'pardiso' needs the pypardiso package: pip install pypardiso")
+        return PardisoFactorization(A)
+    if backend == "superlu":
+        return SuperLUFactorization(A)
+    raise SolverError(f"linear solver backend {backend!r}: expected one of {', '.join(available_backends())}")
+
+
+def solve(A, b, backend=None, check=True):
+    """x with A x = b; with ``check`` the relative residual must stay below 1e-6."""
+    x = factorize(A, backend).solve(b)
+    if check:
+        _check_residual(A, x, b)
+    return x
+
+
+def _check_residual(A, x, b):
+    if not np.all(np.isfinite(x)):
+        raise SolverError("linear solve produced non-finite values (singular matrix)")
+    r = np.linalg.norm(A @ x - b)
+    nb = np.linalg.norm(b)
+    if nb > 0 and r > 1e-6 * nb:
+        raise SolverError(f"linear solve inaccurate: relative residual {r / nb:.1e} (near-singular matrix)")

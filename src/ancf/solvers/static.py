@@ -1,0 +1,121 @@
+"""Static equilibrium F_e(e) = lambda F_ext(e): Newton-Raphson with load steps and cut-back."""
+import time
+
+import numpy as np
+
+from ..constraints import Reduction, free_rigid_modes
+from ..errors import ConstraintError, ConvergenceError, SolverError
+from ..results import StaticResult
+from .linear import factorize
+
+
+def check_constrained(model):
+    """Raise ConstraintError if the fixed coordinates leave rigid-body motion free."""
+    k = free_rigid_modes(model.e0, model.fixed_dofs)
+    if k:
+        raise ConstraintError(
+            f"static problem has {k} free rigid-body mode(s): fix more coordinates "
+            "(e.g. model.fix(nodes, 'r') on a support edge), or solve a dynamic or modal problem")
+
+
+def _prescribed(model, lam):
+    fixed = model.fixed_dofs
+    return fixed, model.e0[fixed] + lam * (model.fixed_values - model.e0[fixed])
+
+
+def solve_static(model, steps=1, linear=False, rtol=1e-8, max_iter=30, max_cuts=12,
+                 backend=None, callback=None, e_start=None):
+    """Solve the static problem of ``model``; see :meth:`ancf.Model.solve_static`.
+
+    Newton on the exact tangent (elastic plus load stiffness) for each load factor
+    lambda = i / steps; converged when ||R_free|| <= rtol max(||F_ext||, ||F_e||). A step
+    that diverges (residual growth, non-finite values, singular tangent, ``max_iter``
+    iterations) is halved, at most ``max_cuts`` times, from the last converged state.
+    ``callback(lam, e)`` is called after each converged step.
+    """
+    if int(steps) != steps or steps < 1:
+        raise ValueError(f"steps = {steps!r}: must be a positive integer")
+    check_constrained(model)
+    t0 = time.perf_counter()
+    free = model.free_dofs
+    indptr, indices, _ = model.dofmap.pattern
+    red = Reduction(indptr, indices, free, model.n_dof)
+    e = (model.e0 if e_start is None else np.asarray(e_start, dtype=float)).copy()
+    history = []
+
+    if linear:
+        F, K, _ = model.internal(model.e0, tangent=True)
+        fixed, values = _prescribed(model, 1.0)
+        u = np.zeros(model.n_dof)
+        u[fixed] = values - model.e0[fixed]
+        rhs = model.external_forces(model.e0) - K @ u - F
+        lu = factorize(red.matrix(K), backend)
+        u[free] = lu.solve(rhs[free])
+        e = model.e0 + u
+        _check_finite(e, "linear solve")
+        return StaticResult(model, e, [], [1.0], True, time.perf_counter() - t0)
+
+    lam, dlam, cuts = 0.0, 1.0 / steps, 0
+    lams = []
+    while lam < 1.0 - 1e-14:
+        lam_try = min(1.0, lam + dlam)
+        e_try = e.copy()
+        fixed, values = _prescribed(model, lam_try)
+        e_try[fixed] = values
+        ok, it_hist = _newton(model, red, e_try, lam_try, rtol, max_iter, backend)
+        history.append({"load_factor": lam_try, "residuals": it_hist, "converged": ok})
+        if ok:
+            e, lam = e_try, lam_try
+            lams.append(lam)
+            for load in model.dependent_loads:
+                load.commit(e)
+            if callback is not None:
+                callback(lam, e)
+        else:
+            cuts += 1
+            if cuts > max_cuts:
+                raise ConvergenceError(
+                    f"Newton did not converge at load factor {lam_try:.6g} after {max_cuts} step cuts "
+                    f"(last residuals {', '.join(f'{r:.3e}' for r in it_hist[-4:])}); "
+                    "use more load steps or check the loads and constraints", history)
+            dlam /= 2.0
+    return StaticResult(model, e, history, lams, True, time.perf_counter() - t0)
+
+
+def _newton(model, red, e, lam, rtol, max_iter, backend):
+    """Newton iterations in place on ``e``; returns (converged, residual norms)."""
+    free = red.free
+    res_hist = []
+    for _ in range(max_iter + 1):
+        F, K, _ = model.internal(e, tangent=True)
+        Fext = model.external_forces(e, lam)
+        R = F - Fext
+        r = np.linalg.norm(R[free])
+        ref = max(np.linalg.norm(Fext), np.linalg.norm(F), 1e-30)
+        res_hist.append(r / ref)
+        if not np.isfinite(r) or (len(res_hist) > 3 and r / ref > 1e3 * max(res_hist[0], 1e-3)):
+            return False, res_hist
+        if r <= rtol * ref:
+            return True, res_hist
+        if len(res_hist) > max_iter:
+            break
+        Kl = model.load_stiffness(e, lam)
+        if Kl is not None:
+            K = (K - Kl).tocsr()
+            K.sort_indices()
+            Kf = K[free][:, free]
+        else:
+            Kf = red.matrix(K)
+        try:
+            du = factorize(Kf, backend).solve(-R[free])
+        except SolverError:
+            return False, res_hist
+        if not np.all(np.isfinite(du)):
+            return False, res_hist
+        e[free] += du
+    return False, res_hist
+
+
+def _check_finite(e, what):
+    if not np.all(np.isfinite(e)):
+        raise SolverError(f"{what} produced non-finite coordinates")
