@@ -6,6 +6,7 @@ reference frame, the reference frame itself and the volume weights w det(d rbar/
 """
 import numpy as np
 
+from . import kinematics as kin
 from .errors import MeshError
 from .quadrature import tensor_rule
 from .shape import shape_functions
@@ -66,3 +67,6 @@ class Tables:
         self.B = np.einsum("eqka,eqac,eqcj->eqkj", self.dS, Jinv, self.R)
         self.dV = det * self.weights[None, :]
         self.J0 = J0
+        self.e0_el = e0
+        self.R0 = kin.deformation_gradient(self.B, e0)  # = R up to round-off: F at e0
+

@@ -23,6 +23,18 @@ def green_strain(F):
     return E
 
 
+def green_strain_from_displacement(R, H):
+    """Green strain from the displacement gradient, E = (R^T H + H^T R + H^T H)/2, with
+    F = R + H, R = d rbar/dX (orthonormal) and H = du/dX. Same as Eq. 12 without the
+    cancellation of F^T F - I, so small strains keep full precision. Shape: (..., 6)."""
+    A = np.einsum("...ci,...cj->...ij", R, H)
+    C = A + np.swapaxes(A, -1, -2) + np.einsum("...ci,...cj->...ij", H, H)
+    E = np.empty(H.shape[:-2] + (6,))
+    for I, (i, j) in enumerate(VOIGT):
+        E[..., I] = C[..., i, j] * (0.5 if i == j else 1.0)
+    return E
+
+
 def green_strain_variation(B, F):
     """dE_I / de_{k,c} for the Voigt components (engineering shears). Shape: (e, q, 6, 16, 3).
 

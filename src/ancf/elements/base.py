@@ -42,8 +42,9 @@ class ElementVariant:
     def strain(self, tables, e_el, data=None):
         """Voigt Green strain E (e, q, 6), its variation dE (e, q, 6, 16, 3) and auxiliary
         data for ``geometric`` (here F), at the quadrature points (Eq. 12-13)."""
-        F = kin.deformation_gradient(tables.B, e_el)
-        return kin.green_strain(F), kin.green_strain_variation(tables.B, F), F
+        H = kin.deformation_gradient(tables.B, e_el - tables.e0_el)  # du/dX
+        F = tables.R0 + H
+        return kin.green_strain_from_displacement(tables.R0, H), kin.green_strain_variation(tables.B, F), F
 
     def geometric(self, tables, e_el, aux, S_w, data=None):
         """sum_I S_I d^2 E_I / de de per element, (e, 16, 16) (times the 3 x 3 identity)."""
@@ -66,12 +67,14 @@ class ElementVariant:
         S_w = S * dV[..., None]
         ne, nq = E.shape[:2]
         A = dE.reshape(ne, nq * 6, 48)
-        f = np.einsum("eI,eIm->em", S_w.reshape(ne, nq * 6), A).reshape(ne, 16, 3)
+        f = (S_w.reshape(ne, 1, nq * 6) @ A).reshape(ne, 16, 3)
         W = 0.5 * np.einsum("eqI,eqI->e", E, S_w)
         if not tangent:
             return f, None, W
-        CA = np.einsum("IJ,eqJm->eqIm", C, dE.reshape(ne, nq, 6, 48)) * dV[..., None, None]
-        K = A.transpose(0, 2, 1) @ CA.reshape(ne, nq * 6, 48)  # material part (e, 48, 48)
+        # material part sum_q dE^T C dE dV as one (48 x 6q) @ (6q x 48) product per element
+        CA = np.tensordot(dE.reshape(ne, nq, 6, 48) * dV[..., None, None], C, axes=([2], [1]))
+        At = np.ascontiguousarray(A.transpose(0, 2, 1))  # (e, 48, 6q), contiguous for BLAS
+        K = At @ np.ascontiguousarray(CA.transpose(0, 1, 3, 2)).reshape(ne, nq * 6, 48)
         Kg = self.geometric(tables, e_el, aux, S_w, data)  # (e, 16, 16)
         K4 = K.reshape(ne, 16, 3, 16, 3)
         for c in range(3):

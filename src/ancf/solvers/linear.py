@@ -5,6 +5,8 @@ nested-dissection ordering, the fast default when installed) and ``superlu`` (Sc
 SuperLU with a fill-reducing minimum-degree ordering; always available). A singular matrix
 raises :class:`SolverError` instead of returning garbage.
 """
+import os
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -54,22 +56,23 @@ class SuperLUFactorization(Factorization):
 class PardisoFactorization(Factorization):
     backend = "pardiso"
 
-    def __init__(self, A, mtype=-2):
+    def __init__(self, A, mtype=-2, spd=False):
         A = sp.csr_matrix(A)
         if A.shape[0] == 0:
             raise SolverError("empty system: every coordinate is fixed")
         self._A = sp.triu(A, format="csr") if mtype in (2, -2) else A
         self._A.sort_indices()
-        self._solver = _pypardiso.PyPardisoSolver(mtype=mtype)
-        self._solver.set_iparm(10, 13)  # pivot perturbation 1e-13 (report, do not hide, singularity)
+        self._solver = _new_pardiso(mtype)
         try:
             self._solver.factorize(self._A)
         except _pypardiso.pardiso_wrapper.PyPardisoError as exc:
             raise SolverError(f"singular or indefinite matrix (PARDISO error {exc})") from None
         perturbed = self._solver.get_iparm(14)
-        if perturbed > 0:
+        negative = self._solver.get_iparm(23)
+        if perturbed > 0 or (spd and negative > 0):
             self.free()
-            raise SolverError(f"singular matrix: {perturbed} pivot(s) perturbed by PARDISO")
+            raise SolverError(f"singular matrix: {perturbed} perturbed and {negative} negative pivot(s) "
+                              "in PARDISO's LDL^T factorisation")
 
     def solve(self, b):
         b = np.asarray(b, dtype=float)
@@ -88,27 +91,42 @@ class PardisoFactorization(Factorization):
         self.free()
 
 
-def factorize(A, backend=None):
-    """Factorise a symmetric sparse matrix ``A`` with ``backend`` (default: fastest installed)."""
+def _new_pardiso(mtype):
+    """A PARDISO handle with explicit parameters (nested dissection, tiny pivot perturbation
+    so that a singular matrix is reported rather than regularised)."""
+    solver = _pypardiso.PyPardisoSolver(mtype=mtype)
+    # the library search of pypardiso globs site-packages; remember the path it found
+    os.environ.setdefault("PYPARDISO_MKL_RT", solver.libmkl._name)
+    for i, v in ((1, 1), (2, 2), (8, 0), (10, 13), (11, 0), (13, 0), (21, 1)):
+        solver.set_iparm(i, v)  # 1-based: user iparm, METIS, auto refinement, eps 1e-13, no scaling
+    return solver
+
+
+def factorize(A, backend=None, spd=False):
+    """Factorise a symmetric sparse matrix ``A`` with ``backend`` (default: fastest installed).
+
+    ``spd=True`` declares A positive definite, so that a zero or negative pivot (a singular
+    matrix, e.g. unconstrained rigid-body motion) raises :class:`SolverError`.
+    """
     backend = backend or default_backend()
     if backend == "pardiso":
         if _pypardiso is None:
             raise SolverError("backend 'pardiso' needs the pypardiso package: pip install pypardiso")
-        return PardisoFactorization(A)
+        return PardisoFactorization(A, spd=spd)
     if backend == "superlu":
         return SuperLUFactorization(A)
     raise SolverError(f"linear solver backend {backend!r}: expected one of {', '.join(available_backends())}")
 
 
-def solve(A, b, backend=None, check=True):
+def solve(A, b, backend=None, check=True, spd=False):
     """x with A x = b; with ``check`` the relative residual must stay below 1e-6."""
-    x = factorize(A, backend).solve(b)
+    x = factorize(A, backend, spd=spd).solve(b)
     if check:
-        _check_residual(A, x, b)
+        check_residual(A, x, b)
     return x
 
 
-def _check_residual(A, x, b):
+def check_residual(A, x, b):
     if not np.all(np.isfinite(x)):
         raise SolverError("linear solve produced non-finite values (singular matrix)")
     r = np.linalg.norm(A @ x - b)

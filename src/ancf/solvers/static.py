@@ -6,7 +6,7 @@ import numpy as np
 from ..constraints import Reduction, free_rigid_modes
 from ..errors import ConstraintError, ConvergenceError, SolverError
 from ..results import StaticResult
-from .linear import factorize
+from .linear import check_residual, factorize
 
 
 def check_constrained(model):
@@ -23,12 +23,15 @@ def _prescribed(model, lam):
     return fixed, model.e0[fixed] + lam * (model.fixed_values - model.e0[fixed])
 
 
-def solve_static(model, steps=1, linear=False, rtol=1e-8, max_iter=30, max_cuts=12,
+def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=30, max_cuts=12,
                  backend=None, callback=None, e_start=None):
     """Solve the static problem of ``model``; see :meth:`ancf.Model.solve_static`.
 
     Newton on the exact tangent (elastic plus load stiffness) for each load factor
-    lambda = i / steps; converged when ||R_free|| <= rtol max(||F_ext||, ||F_e||). A step
+    lambda = i / steps; converged when ||R_free|| <= rtol max(||F_ext||, ||F_e||), or when the
+    Newton increment reaches round-off, ||du||_inf <= dtol max(1, |e|_inf), with the residual
+    below sqrt(rtol) (absolute coordinates resolve positions to ~1e-16 of the model size,
+    which bounds the attainable residual of stiff thin plates under small loads). A step
     that diverges (residual growth, non-finite values, singular tangent, ``max_iter``
     iterations) is halved, at most ``max_cuts`` times, from the last converged state.
     ``callback(lam, e)`` is called after each converged step.
@@ -49,8 +52,10 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, max_iter=30, max_cuts=
         u = np.zeros(model.n_dof)
         u[fixed] = values - model.e0[fixed]
         rhs = model.external_forces(model.e0) - K @ u - F
-        lu = factorize(red.matrix(K), backend)
+        Kf = red.matrix(K)
+        lu = factorize(Kf, backend, spd=True)
         u[free] = lu.solve(rhs[free])
+        check_residual(Kf, u[free], rhs[free])
         e = model.e0 + u
         _check_finite(e, "linear solve")
         return StaticResult(model, e, [], [1.0], True, time.perf_counter() - t0)
@@ -62,7 +67,7 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, max_iter=30, max_cuts=
         e_try = e.copy()
         fixed, values = _prescribed(model, lam_try)
         e_try[fixed] = values
-        ok, it_hist = _newton(model, red, e_try, lam_try, rtol, max_iter, backend)
+        ok, it_hist = _newton(model, red, e_try, lam_try, rtol, dtol, max_iter, backend)
         history.append({"load_factor": lam_try, "residuals": it_hist, "converged": ok})
         if ok:
             e, lam = e_try, lam_try
@@ -82,10 +87,11 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, max_iter=30, max_cuts=
     return StaticResult(model, e, history, lams, True, time.perf_counter() - t0)
 
 
-def _newton(model, red, e, lam, rtol, max_iter, backend):
+def _newton(model, red, e, lam, rtol, dtol, max_iter, backend):
     """Newton iterations in place on ``e``; returns (converged, residual norms)."""
     free = red.free
     res_hist = []
+    du_small = False
     for _ in range(max_iter + 1):
         F, K, _ = model.internal(e, tangent=True)
         Fext = model.external_forces(e, lam)
@@ -95,7 +101,7 @@ def _newton(model, red, e, lam, rtol, max_iter, backend):
         res_hist.append(r / ref)
         if not np.isfinite(r) or (len(res_hist) > 3 and r / ref > 1e3 * max(res_hist[0], 1e-3)):
             return False, res_hist
-        if r <= rtol * ref:
+        if r <= rtol * ref or (du_small and r <= np.sqrt(rtol) * ref):
             return True, res_hist
         if len(res_hist) > max_iter:
             break
@@ -113,6 +119,7 @@ def _newton(model, red, e, lam, rtol, max_iter, backend):
         if not np.all(np.isfinite(du)):
             return False, res_hist
         e[free] += du
+        du_small = np.abs(du).max() <= dtol * max(1.0, np.abs(e).max())
     return False, res_hist
 
 

@@ -1,0 +1,1 @@
+"""Command-line interface: thin wrappers around the studies; no physics here."""

@@ -1,0 +1,123 @@
+"""One element and small meshes: mass, rigid-body invariance, zero modes, exact tangent."""
+import numpy as np
+import pytest
+from conftest import STEEL, distorted_2x2, random_deformation
+
+import ancf
+from ancf.constraints import rigid_body_modes
+
+
+def one_element(element, distorted=False):
+    if distorted:
+        nodes = np.array([[0, 0], [1.1, 0.1], [0.9, 1.0], [-0.1, 0.8]])
+        mesh = ancf.quad_mesh(nodes, np.array([[0, 1, 2, 3]]), 0.01)
+    else:
+        mesh = ancf.rectangle(1.0, 1.0, 1, 1, 0.01)
+    return ancf.Model(mesh, ancf.Material(**STEEL), element=element)
+
+
+def test_mass_matrix_is_spd_and_carries_the_total_mass(element):
+    model = one_element(element)
+    M = model.mass_matrix().toarray()
+    np.testing.assert_allclose(M, M.T, atol=1e-12)
+    assert np.linalg.eigvalsh(M).min() > 0
+    for c in range(3):
+        # rigid translation u = e_c on positions: u^T M u = total mass 1 x 1 x 0.01 x 7850 kg
+        u = rigid_body_modes(model.e0)[:, c]
+        assert u @ M @ u == pytest.approx(78.5, rel=1e-12)
+
+
+def test_mass_matrix_of_a_distorted_element_gives_its_mass():
+    model = one_element("P48", distorted=True)
+    M = model.mass_matrix()
+    u = rigid_body_modes(model.e0)[:, 0]
+    area = model.tables.dV.sum() / 0.01
+    assert u @ (M @ u) == pytest.approx(7850 * 0.01 * area, rel=1e-12)
+    # the shoelace area of the quadrilateral, to the accuracy of its curved Hermite edges
+    x, y = np.array([[0, 1.1, 0.9, -0.1], [0, 0.1, 1.0, 0.8]])
+    shoelace = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    assert area == pytest.approx(shoelace, rel=1e-12)
+
+
+@pytest.mark.parametrize("distorted", [False, True])
+def test_rigid_body_motion_gives_zero_elastic_force(element, distorted):
+    model = one_element(element, distorted)
+    rng = np.random.default_rng(4)
+    Q, _ = np.linalg.qr(rng.standard_normal((3, 3)))
+    Q *= np.sign(np.linalg.det(Q))
+    e = (model.e0.reshape(-1, 4, 3) @ Q.T).ravel()
+    e.reshape(-1, 4, 3)[:, 0] += [0.3, -2.0, 5.0]
+    F, _, W = model.internal(e, tangent=False)
+    scale = np.abs(model.elastic_forces(random_deformation(model, 1e-3))).max()
+    assert np.abs(F).max() < 1e-9 * scale
+    assert abs(W) < 1e-12 * scale
+
+
+@pytest.mark.parametrize("distorted", [False, True])
+def test_free_element_has_exactly_six_zero_eigenvalues(element, distorted):
+    model = one_element(element, distorted)
+    ev = np.linalg.eigvalsh(model.stiffness_matrix().toarray())
+    rel = ev / ev.max()
+    assert np.sum(np.abs(rel) < 1e-10) == 6
+    assert rel[6] > 1e-8
+
+
+def test_free_2x2_patch_has_exactly_six_zero_eigenvalues(element):
+    model = ancf.Model(distorted_2x2(), ancf.Material(**STEEL), element=element)
+    ev = np.linalg.eigvalsh(model.stiffness_matrix().toarray())
+    assert np.sum(np.abs(ev / ev.max()) < 1e-10) == 6
+
+
+@pytest.mark.parametrize("distorted", [False, True])
+def test_tangent_matches_central_differences(element, distorted):
+    model = one_element(element, distorted)
+    e = random_deformation(model, 0.2, seed=5)
+    K = model.stiffness_matrix(e).toarray()
+    h = 1e-6
+    fd = np.empty_like(K)
+    for j in range(model.n_dof):
+        d = np.zeros(model.n_dof)
+        d[j] = h
+        fd[:, j] = (model.elastic_forces(e + d) - model.elastic_forces(e - d)) / (2 * h)
+    assert np.abs(fd - K).max() / np.abs(K).max() < 1e-6
+    np.testing.assert_allclose(K, K.T, atol=1e-12 * np.abs(K).max())
+
+
+def test_elastic_force_matches_differences_of_strain_energy(element):
+    model = one_element(element, True)
+    e = random_deformation(model, 0.2, seed=6)
+    F = model.elastic_forces(e)
+    h = 1e-6
+    fd = np.array([(model.strain_energy(e + h * u) - model.strain_energy(e - h * u)) / (2 * h)
+                   for u in np.eye(model.n_dof)])
+    assert np.abs(fd - F).max() / np.abs(F).max() < 1e-6
+
+
+def test_consistent_loads_carry_the_total_load():
+    mesh = ancf.rectangle(2.0, 1.0, 3, 2, 0.05)
+    model = ancf.Model(mesh, ancf.Material(1e9, 0.3, rho=1000.0))
+    b = np.array([1.0, -2.0, 3.0])
+    from ancf import loads
+    F = loads.body_force(model, b).reshape(-1, 4, 3)
+    np.testing.assert_allclose(F[:, 0].sum(axis=0), b * 2.0 * 1.0 * 0.05, rtol=1e-12)
+    P = loads.pressure(model, -7.0).reshape(-1, 4, 3)
+    np.testing.assert_allclose(P[:, 0].sum(axis=0), [0, 0, -7.0 * 2.0], atol=1e-12)
+    G = loads.body_force(model, 1000.0 * np.array([0, 0, -9.81])).reshape(-1, 4, 3)
+    np.testing.assert_allclose(G[:, 0].sum(axis=0)[2], -9.81 * 1000 * 0.1, rtol=1e-12)
+
+
+def test_end_moment_tangent_matches_central_differences():
+    mesh = ancf.rectangle(1.0, 0.2, 2, 2, 0.01)
+    model = ancf.Model(mesh, ancf.Material(1e9, 0.0))
+    model.add_end_moment(mesh.edge("x1"), 3.0, (0, -1, 0))
+    load = model.dependent_loads[0]
+    e = random_deformation(model, 0.3, seed=7)
+    K = model.load_stiffness(e).toarray()
+    h = 1e-6
+    fd = np.array([(model.external_forces(e + h * u) - model.external_forces(e - h * u)) / (2 * h)
+                   for u in np.eye(model.n_dof)]).T
+    np.testing.assert_allclose(K, fd, atol=1e-6 * np.abs(K).max())
+    # the force is the gradient of the potential M theta
+    f = load.force(e)
+    fp = np.array([(load.potential(e + h * u) - load.potential(e - h * u)) / (2 * h) for u in np.eye(model.n_dof)])
+    np.testing.assert_allclose(f, fp, atol=1e-7 * np.abs(f).max())

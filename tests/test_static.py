@@ -1,0 +1,104 @@
+"""Static solver: Table 1 against the paper, large-deformation roll-up, clean failures."""
+import numpy as np
+import pytest
+
+import ancf
+from ancf.studies import table1
+
+COLUMNS_CORE = [("P48", 0.3), ("P48", 0.0), ("P48ps", 0.3)]
+
+
+@pytest.mark.parametrize("element, nu", COLUMNS_CORE)
+def test_table1_matches_the_paper(element, nu):
+    """Paper-compatible normalisation: 2x2..16x16 within 6 %, 32x32 within 0.3 %,
+    64x64 and 128x128 within 0.2 % of Table 1."""
+    for n, tol in ((2, 0.06), (4, 0.06), (8, 0.06), (16, 0.06), (32, 0.003), (64, 0.002), (128, 0.002)):
+        row = table1.run_row(element, nu, n)
+        assert row["normalized_paper"] == pytest.approx(table1.PAPER[(element, nu)][n], rel=tol), n
+
+
+def test_table1_is_linear_newton_agrees_with_the_linear_solve():
+    lin = table1.run_row("P48", 0.3, 8, linear=True)
+    nl = table1.run_row("P48", 0.3, 8, linear=False)
+    assert nl["w_center"] == pytest.approx(lin["w_center"], rel=1e-6)
+
+
+def test_hard_support_converges_to_the_reissner_mindlin_value():
+    """nu = 0 with hard supports (fibre tilt fixed): the exact reference, 1.000 not ~1.009."""
+    model = table1.build_model("P48", 0.0, 64, support="hard")
+    w = model.solve_static(linear=True).displacement(0)[2]
+    assert w / table1.reference_deflection(0.0) == pytest.approx(1.0, abs=0.004)
+
+
+def test_correct_normalisation_of_p48_shows_poisson_thickness_locking():
+    """P48 at nu = 0.3 converges to ~0.82 of the true Reissner-Mindlin deflection."""
+    row = table1.run_row("P48", 0.3, 64)
+    assert 0.80 < row["normalized_correct"] < 0.83
+    assert row["normalized_correct"] == pytest.approx(row["normalized_paper"] / (1 - 0.3**2), rel=1e-3)
+
+
+def cantilever_strip(n, element="P48", L=1.0, b=0.1, H=0.01, E=2.1e11):
+    mesh = ancf.rectangle(L, b, n, 1, H)
+    model = ancf.Model(mesh, ancf.Material(E, 0.0), element=element)
+    model.fix(mesh.edge("x0"), "all")
+    return mesh, model, E * b * H**3 / 12
+
+
+def test_end_moment_rolls_the_strip_into_a_circle():
+    """M = 2 pi EI / L: the tip returns to the clamp within 1 % of L (64 x 1 elements)."""
+    mesh, model, EI = cantilever_strip(64)
+    model.add_end_moment(mesh.edge("x1"), 2 * np.pi * EI / 1.0, (0, -1, 0))
+    result = model.solve_static(steps=24)
+    tip = np.mean([result.position(k) for k in mesh.edge("x1")], axis=0)
+    assert np.linalg.norm(tip - [0.0, 0.05, 0.0]) < 0.01
+    # half-way the strip is a circle of radius L / (2 pi): the mid node sits at height 2 R
+    mid = np.mean([result.position(k) for k in mesh.nodes_where(lambda x, y, z: abs(x - 0.5) < 1e-9)], axis=0)
+    assert mid[2] == pytest.approx(2 / (2 * np.pi), rel=0.01)
+
+
+def test_fixed_direction_couple_does_not_roll_the_strip_up():
+    """The same moment as a dead couple (fixed -x force on the end fibres r_z, the initial
+    value of the end moment's generalized force) only bends the end over: no circle."""
+    mesh, model, EI = cantilever_strip(16)
+    M = 2 * np.pi * EI
+    tip = mesh.edge("x1")
+    F = np.zeros(model.n_dof)
+    F[12 * tip + 9] = -M / len(tip)
+    model.add_load_vector(F)
+    result = model.solve_static(steps=8)
+    pos = np.mean([result.position(k) for k in tip], axis=0)
+    assert np.linalg.norm(pos - [0.0, 0.05, 0.0]) > 0.3
+
+
+def test_unconstrained_static_problem_is_a_clear_error():
+    mesh = ancf.rectangle(1, 1, 2, 2, 0.01)
+    model = ancf.Model(mesh, ancf.Material(1e9, 0.3))
+    model.add_pressure(1.0)
+    with pytest.raises(ancf.ConstraintError, match="6 free rigid-body"):
+        model.solve_static()
+    model.fix([0], "r")  # a pinned corner leaves the 3 rotations free
+    with pytest.raises(ancf.ConstraintError, match="3 free rigid-body"):
+        model.solve_static(linear=True)
+
+
+def test_non_converging_newton_is_a_clear_error_with_history():
+    mesh, model, EI = cantilever_strip(4)
+    model.add_end_moment(mesh.edge("x1"), 40 * EI, (0, -1, 0))  # ~6 full turns in one step
+    with pytest.raises(ancf.ConvergenceError) as info:
+        model.solve_static(steps=1, max_iter=4, max_cuts=2)
+    assert "did not converge" in str(info.value)
+    assert len(info.value.history) == 3
+
+
+def test_conflicting_constraints_and_bad_nodes_are_errors():
+    mesh = ancf.rectangle(1, 1, 1, 1, 0.01)
+    model = ancf.Model(mesh, ancf.Material(1e9, 0.3))
+    model.fix([0], "r3", 0.0)
+    with pytest.raises(ancf.ConstraintError, match="fixed twice"):
+        model.fix([0], "r3", 0.1)
+    with pytest.raises(ancf.ConstraintError, match="do not exist"):
+        model.fix([7], "r")
+    with pytest.raises(ancf.ConstraintError, match="coordinate name"):
+        model.fix([0], "w")
+    with pytest.raises(ancf.LoadError, match="does not exist"):
+        model.add_point_force(9, (0, 0, 1))
