@@ -200,3 +200,9 @@ class Model:
         steps (``linear=True``: K0 u = F). Returns a :class:`ancf.results.StaticResult`."""
         from .solvers.static import solve_static
         return solve_static(self, steps=steps, linear=linear, **options)
+
+    def solve_modes(self, k=10, e=None, **options):
+        """The k lowest elastic modes (plus free rigid-body modes) of K phi = omega^2 M phi,
+        optionally about a prestressed configuration e. Returns :class:`ancf.results.ModalResult`."""
+        from .solvers.modal import solve_modes
+        return solve_modes(self, k=k, e=e, **options)

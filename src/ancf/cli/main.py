@@ -22,6 +22,63 @@ def _cmd_table1(args):
     return 0
 
 
+def _cmd_modes(args):
+    from .. import plot
+    from ..io.atomic import write_json
+    from ..studies import figure2
+
+    modal = figure2.run(element=args.element, lx=args.lx, ly=args.ly, thickness=args.thickness, E=args.E,
+                        nu=args.nu, rho=args.rho, nx=args.nx, ny=args.ny, k=args.k)
+    rows = figure2.table_rows(modal)
+    print(figure2.format_table(rows))
+    if args.json:
+        write_json(args.json, {"modes": [{k: r[k] for k in ("index", "omega", "hz", "class")} for r in rows]})
+        print(f"wrote {args.json}")
+    if args.png:
+        idx, labels = figure2.panel_indices(modal)
+        plot.mode_panel(modal, idx, args.png, labels)
+        print(f"wrote {args.png}")
+    return 0
+
+
+def _cmd_figure3(args):
+    from .. import plot
+    from ..io.atomic import write_json
+    from ..studies import figure3
+    from .progress import Progress
+
+    n = len(figure3.ELEMENTS) * len(figure3.H_OVER_L) * sum(1 for m in figure3.MESHES if m <= args.max_mesh)
+    with Progress(n, "Figure 3", enabled=not args.quiet) as bar:
+        rows = figure3.run(max_mesh=args.max_mesh, progress=lambda r: bar.update(
+            f"{r['element']} H/L={r['h_over_l']} {r['mesh']}x{r['mesh']}"))
+    print(figure3.format_table(rows))
+    if args.json:
+        write_json(args.json, {"rows": rows})
+        print(f"wrote {args.json}")
+    if args.png:
+        plot.convergence(rows, args.png, title="First mode of the free plate (nu = 0.3)",
+                         ylabel="omega_1 / omega_Kirchhoff")
+        print(f"wrote {args.png}")
+    return 0
+
+
+def _cmd_reproduce(args):
+    from ..studies import reproduce
+    from .progress import Progress
+
+    with Progress(reproduce.steps(args.quick), "reproduce", enabled=not args.quiet, unit="step") as bar:
+        path = reproduce.run(out=args.out, quick=args.quick, progress=bar.update)
+    print(f"wrote {path}")
+    return 0
+
+
+def _positive_int(text):
+    v = int(text)
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text}: must be a positive integer")
+    return v
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="ancf", description="Fully-parameterized ANCF plate elements (Matikainen, Mikkola & Schwab 2009).")
@@ -36,6 +93,40 @@ def build_parser():
     p.add_argument("--nonlinear", action="store_true", help="Newton instead of the linear solve K0 u = F")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_table1)
+
+    p = sub.add_parser("modes", help="eigenmodes of one element or a free mesh (Figure 2)",
+                       description="Modes K phi = omega^2 M phi of a free plate (default: the paper's one element "
+                                   "1 x 1 x 0.01 m, nu 0.3, rho 7850), classified by their strain-energy split.")
+    p.add_argument("--element", default="P48", help="element variant (default P48)")
+    p.add_argument("--lx", type=float, default=1.0, help="length in x [m]")
+    p.add_argument("--ly", type=float, default=1.0, help="length in y [m]")
+    p.add_argument("--thickness", type=float, default=0.01, help="thickness H [m]")
+    p.add_argument("--E", type=float, default=210e9, help="Young's modulus [Pa]")
+    p.add_argument("--nu", type=float, default=0.3, help="Poisson's ratio")
+    p.add_argument("--rho", type=float, default=7850.0, help="density [kg/m^3]")
+    p.add_argument("--nx", type=_positive_int, default=1, help="elements in x")
+    p.add_argument("--ny", type=_positive_int, default=1, help="elements in y")
+    p.add_argument("-k", type=_positive_int, default=None, help="number of elastic modes (default: all of one element)")
+    p.add_argument("--json", metavar="PATH", help="write {modes: [...]} as JSON")
+    p.add_argument("--png", metavar="PATH", help="draw a Figure-2-like panel of mode shapes")
+    p.set_defaults(func=_cmd_modes)
+
+    p = sub.add_parser("figure3", help="Figure 3: first-mode convergence of the free square plate",
+                       description="First elastic frequency of the free square plate (nu 0.3), H/L = 0.01 and "
+                                   "0.001, normalised by the Kirchhoff value lambda_1 = 13.468.")
+    p.add_argument("--max-mesh", type=_positive_int, default=32, metavar="N", help="largest mesh N x N (default 32)")
+    p.add_argument("--json", metavar="PATH", help="write {rows: [...]} as JSON")
+    p.add_argument("--png", metavar="PATH", help="convergence plot")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_figure3)
+
+    p = sub.add_parser("reproduce", help="the paper's Table 1, Figure 2 and Figure 3 with a report",
+                       description="Run Table 1, Figure 2 and Figure 3 and write DIR/report.md with the tables "
+                                   "(paper beside ours), pictures and JSON files.")
+    p.add_argument("--quick", action="store_true", help="cap the meshes (about a minute)")
+    p.add_argument("--out", default="out", metavar="DIR", help="output folder (default ./out)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_reproduce)
     return parser
 
 
@@ -44,7 +135,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except AncfError as exc:
+    except (AncfError, ValueError) as exc:
         print(f"ancf {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

@@ -1,0 +1,88 @@
+"""Post-processing: modal strain-energy split and mode classes."""
+import numpy as np
+
+#: Voigt groups of the strain-energy split
+IN_PLANE = [0, 1, 5]
+SHEAR = [3, 4]
+THICKNESS = [2]
+
+
+def linearised_strains(model, phi, e=None):
+    """Strain increments dE/de . phi at the quadrature points. Shape: (e, q, 6)."""
+    t = model.tables
+    e = model.e0 if e is None else e
+    _, dE, _ = model.element.strain(t, model.dofmap.gather(e), model.element_data)
+    ne, nq = dE.shape[:2]
+    return np.einsum("eqIm,em->eqI", dE.reshape(ne, nq, 6, 48), model.dofmap.gather(phi).reshape(ne, 48))
+
+
+def modal_strain_energy(model, phi, e=None):
+    """Strain energy 1/2 int dE^T D dE dV of the linearised strains of phi. [J]"""
+    d = linearised_strains(model, phi, e)
+    return 0.5 * np.einsum("eqI,IJ,eqJ,eq->", d, model.D, d, model.tables.dV)
+
+
+def energy_split(model, phi, e=None):
+    """Strain energy of a mode shape ``phi`` (linearised about e) split into membrane,
+    bending (normal), twisting, transverse shear and thickness parts. [J per unit amplitude^2]
+
+    In-plane strains are split into the thickness mean (membrane) and the rest (bending);
+    the bending part into normal (E_xx, E_yy) and twisting (E_xy) contributions.
+    """
+    t = model.tables
+    d = linearised_strains(model, phi, e)
+    ne = d.shape[0]
+    D = model.D
+    dV = t.dV
+    # thickness mean of in-plane strains at each in-plane point: group q by (xi, eta)
+    key = np.round(t.points[:, :2], 12)
+    _, inv = np.unique(key, axis=0, return_inverse=True)
+    inv = inv.ravel()
+    mean = np.zeros((ne, inv.max() + 1, 6))
+    wsum = np.zeros((ne, inv.max() + 1))
+    np.add.at(mean, (slice(None), inv), d * dV[..., None])
+    np.add.at(wsum, (slice(None), inv), dV)
+    mean = mean / wsum[..., None]
+    membrane = np.zeros_like(d)
+    membrane[..., IN_PLANE] = mean[:, inv][..., IN_PLANE]
+    bending = np.zeros_like(d)
+    bending[..., IN_PLANE] = d[..., IN_PLANE] - membrane[..., IN_PLANE]
+    twist = np.zeros_like(d)
+    twist[..., 5] = bending[..., 5]
+    normal_bending = bending - twist
+
+    def energy(x, idx=None):
+        Dg = D if idx is None else D[np.ix_(idx, idx)]
+        xs = x if idx is None else x[..., idx]
+        return 0.5 * np.einsum("eqI,IJ,eqJ,eq->", xs, Dg, xs, dV)
+
+    return {
+        "membrane": energy(membrane, IN_PLANE),
+        "bending": energy(normal_bending, IN_PLANE),
+        "twisting": energy(twist, IN_PLANE),
+        "transverse shear": energy(d, SHEAR),
+        "thickness": energy(d, THICKNESS),
+    }
+
+
+_CLASS_OF = {"membrane": "in-plane", "bending": "bending", "twisting": "twisting",
+             "transverse shear": "transverse shear", "thickness": "thickness"}
+
+
+def classify_modes(modal):
+    """Class of every mode by its dominant strain-energy part; rigid-body modes first."""
+    out = []
+    for i in range(modal.shapes.shape[1]):
+        if modal.rigid[i]:
+            out.append("rigid")
+            continue
+        parts = energy_split(modal.model, modal.shapes[:, i], modal.e)
+        out.append(_CLASS_OF[max(parts, key=parts.get)])
+    return out
+
+
+def positions(model, e, points):
+    """Positions r = sum_k S_k e_k at parametric ``points`` (n, 3) of every element. Shape: (e, n, 3) [m]"""
+    from .basis import effective_shape
+    S, _ = effective_shape(model.mesh, np.asarray(points, dtype=float))
+    return np.einsum("epk,ekc->epc", S, model.dofmap.gather(e))
