@@ -27,6 +27,8 @@ def main(argv=None):
 
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--max-mesh", type=int, default=128)
+    ap.add_argument("--baseline", action="store_true",
+                    help="also time scipy's spsolve with its default COLAMD ordering (minutes, GBs)")
 
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "results", "table1.json"))
     args = ap.parse_args(argv)

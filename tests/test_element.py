@@ -121,3 +121,16 @@ def test_end_moment_tangent_matches_central_differences():
     f = load.force(e)
     fp = np.array([(load.potential(e + h * u) - load.potential(e - h * u)) / (2 * h) for u in np.eye(model.n_dof)])
     np.testing.assert_allclose(f, fp, atol=1e-7 * np.abs(f).max())
+
+
+def test_compiled_kernel_equals_the_numpy_reference(element):
+    from ancf.kernels import HAVE_NUMBA
+    if not HAVE_NUMBA:
+        pytest.skip("numba not installed")
+    model = ancf.Model(distorted_2x2(), ancf.Material(2e9, 0.3), element=element)
+    e_el = model.dofmap.gather(random_deformation(model, 0.1, seed=8))
+    f1, K1, W1 = model.element.response(model.tables, e_el, model.D)
+    f2, K2, W2 = model.element.response_numpy(model.tables, e_el, model.D)
+    np.testing.assert_allclose(f1, f2, atol=1e-12 * np.abs(f2).max())
+    np.testing.assert_allclose(K1, K2, atol=1e-12 * np.abs(K2).max())
+    np.testing.assert_allclose(W1, W2, rtol=1e-12)

@@ -64,9 +64,9 @@ class Tables:
                             "(det(d rbar/d xi) <= 0 at a quadrature point)")
         self.R = local_frame(J0)
         Jinv = np.linalg.inv(J0)  # (e, q, a, c)
-        self.B = np.einsum("eqka,eqac,eqcj->eqkj", self.dS, Jinv, self.R)
+        self.B = np.ascontiguousarray(self.dS @ (Jinv @ self.R))  # dS/dX along the local frame
         self.dV = det * self.weights[None, :]
         self.J0 = J0
         self.e0_el = e0
-        self.R0 = kin.deformation_gradient(self.B, e0)  # = R up to round-off: F at e0
+        self.R0 = np.ascontiguousarray(kin.deformation_gradient(self.B, e0))  # = R to round-off: F at e0
 

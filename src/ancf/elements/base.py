@@ -61,6 +61,21 @@ class ElementVariant:
 
         Shape: e_el (e, 16, 3) -> f (e, 16, 3), K (e, 48, 48) or None, W (e,).
         """
+        if self._uses_default_kernel():
+            from ..kernels import green_response
+            if green_response is not None:
+                return green_response(tables, e_el, D, tangent)
+        return self.response_numpy(tables, e_el, D, tangent, data)
+
+    def _uses_default_kernel(self):
+        """True when the variant keeps the default strain, geometric term and linear stress,
+        so the fused compiled kernel computes exactly the same thing."""
+        cls = type(self)
+        return (cls.strain is ElementVariant.strain and cls.geometric is ElementVariant.geometric
+                and cls.stress is ElementVariant.stress)
+
+    def response_numpy(self, tables, e_el, D, tangent=True, data=None):
+        """The NumPy reference kernel of :meth:`response` (any variant)."""
         E, dE, aux = self.strain(tables, e_el, data)
         S, C = self.stress(E, D)
         dV = tables.dV

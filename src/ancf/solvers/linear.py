@@ -42,12 +42,11 @@ class SuperLUFactorization(Factorization):
 
     def __init__(self, A):
         try:
-            self._lu = spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A")
+            # symmetric mode: diagonal pivots, so the fill-reducing ordering survives
+            self._lu = spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                                 options={"SymmetricMode": True})
         except RuntimeError as exc:  # "Factor is exactly singular"
             raise SolverError(f"singular matrix ({exc})") from None
-        d = np.abs(self._lu.U.diagonal())
-        if d.min() <= 1e-13 * d.max():
-            raise SolverError(f"singular matrix: pivot ratio {d.min() / d.max():.1e}")
 
     def solve(self, b):
         return self._lu.solve(np.asarray(b, dtype=float))

@@ -1,0 +1,113 @@
+"""Fused numba kernel: Green strain (Eq. 12), S = D E, F_e (Eq. 21), exact tangent, energy.
+
+One pass per element over its quadrature points, parallel over elements; identical algebra
+to :meth:`ancf.elements.base.ElementVariant.response` with the default strain.
+"""
+import numba as nb
+import numpy as np
+
+_PAIRS = np.array([[0, 0], [1, 1], [2, 2], [1, 2], [0, 2], [0, 1]], dtype=np.int64)
+
+
+@nb.njit(parallel=True, fastmath=False, cache=True)
+def _kernel(u, B, R0, dV, D, tangent, f, K, W):
+    ne, nq = dV.shape
+    pairs = _PAIRS
+    for el in nb.prange(ne):
+        dE = np.empty((6, 48))
+        CA = np.empty((6, 48))
+        Kg = np.zeros((16, 16))
+        H = np.empty((3, 3))
+        F = np.empty((3, 3))
+        E = np.empty(6)
+        S = np.empty(6)
+        ST = np.empty((3, 3))
+        BS = np.empty((16, 3))
+        for q in range(nq):
+            for c in range(3):
+                for j in range(3):
+                    acc = 0.0
+                    for k in range(16):
+                        acc += u[el, k, c] * B[el, q, k, j]
+                    H[c, j] = acc
+                    F[c, j] = R0[el, q, c, j] + acc
+            for I in range(6):
+                i = pairs[I, 0]
+                j = pairs[I, 1]
+                a = 0.0
+                for c in range(3):
+                    a += R0[el, q, c, i] * H[c, j] + H[c, i] * R0[el, q, c, j] + H[c, i] * H[c, j]
+                E[I] = 0.5 * a if i == j else a
+            w = dV[el, q]
+            energy = 0.0
+            for I in range(6):
+                acc = 0.0
+                for J in range(6):
+                    acc += D[I, J] * E[J]
+                S[I] = acc
+                energy += acc * E[I]
+            W[el] += 0.5 * energy * w
+            for I in range(6):
+                i = pairs[I, 0]
+                j = pairs[I, 1]
+                for k in range(16):
+                    for c in range(3):
+                        if i == j:
+                            dE[I, 3 * k + c] = B[el, q, k, i] * F[c, i]
+                        else:
+                            dE[I, 3 * k + c] = B[el, q, k, i] * F[c, j] + B[el, q, k, j] * F[c, i]
+            for m in range(48):
+                acc = 0.0
+                for I in range(6):
+                    acc += S[I] * dE[I, m]
+                f[el, m] += acc * w
+            if not tangent:
+                continue
+            for I in range(6):
+                for m in range(48):
+                    acc = 0.0
+                    for J in range(6):
+                        acc += D[I, J] * dE[J, m]
+                    CA[I, m] = acc * w
+            for a in range(48):
+                for b in range(a, 48):
+                    acc = 0.0
+                    for I in range(6):
+                        acc += dE[I, a] * CA[I, b]
+                    K[el, a, b] += acc
+            for I in range(6):
+                ST[pairs[I, 0], pairs[I, 1]] = S[I] * w
+                ST[pairs[I, 1], pairs[I, 0]] = S[I] * w
+            for k in range(16):
+                for j in range(3):
+                    acc = 0.0
+                    for i in range(3):
+                        acc += B[el, q, k, i] * ST[i, j]
+                    BS[k, j] = acc
+            for k in range(16):
+                for m in range(k, 16):
+                    acc = 0.0
+                    for j in range(3):
+                        acc += BS[k, j] * B[el, q, m, j]
+                    Kg[k, m] += acc
+        if tangent:
+            for k in range(16):
+                for m in range(k, 16):
+                    g = Kg[k, m]
+                    for c in range(3):
+                        K[el, 3 * k + c, 3 * m + c] += g
+            for a in range(48):
+                for b in range(a + 1, 48):
+                    K[el, b, a] = K[el, a, b]
+
+
+def green_response(tables, e_el, D, tangent=True):
+    """F_e (e, 16, 3), tangent (e, 48, 48) or None and strain energy (e,) of the Green-strain
+    St. Venant-Kirchhoff element (the default strain of every variant)."""
+    ne = e_el.shape[0]
+    u = np.ascontiguousarray(e_el - tables.e0_el)
+    f = np.zeros((ne, 48))
+    K = np.zeros((ne, 48, 48)) if tangent else np.zeros((1, 1, 1))
+    W = np.zeros(ne)
+    _kernel(u, tables.B, tables.R0, tables.dV, np.ascontiguousarray(D, dtype=float), tangent, f, K, W)
+    return f.reshape(ne, 16, 3), (K if tangent else None), W
