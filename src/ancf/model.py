@@ -34,6 +34,7 @@ class Model:
         self.e0 = mesh.e0.reshape(-1).copy()
         self._fixed = {}  # global index -> prescribed value
         self._F_const = np.zeros(mesh.n_dof)
+        self.gravity_force = np.zeros(mesh.n_dof)  # the part of _F_const due to gravity (potential)
         self._dependent_loads = []
         self._load_log = []
         self._M = None
@@ -99,7 +100,9 @@ class Model:
 
     def add_gravity(self, g=(0.0, 0.0, -9.81)):
         """Gravity: body force rho g [N/m^3], g in m/s^2."""
-        self._F_const += _loads.body_force(self, self.material.rho * np.asarray(g, dtype=float))
+        Fg = _loads.body_force(self, self.material.rho * np.asarray(g, dtype=float))
+        self._F_const += Fg
+        self.gravity_force += Fg
         self._load_log.append("gravity")
         return self
 
@@ -169,6 +172,20 @@ class Model:
         F = self.dofmap.scatter_vector(f)
         return F, (self.dofmap.scatter_matrix(K) if tangent else None), float(W.sum())
 
+    def algorithmic_forces(self, e_a, e_b):
+        """Discrete gradient of the strain energy between e_a and e_b:
+        F = int (dE/de at the midpoint)^T S((E_a + E_b)/2) dV, so that
+        F . (e_b - e_a) = W(e_b) - W(e_a) exactly for strains quadratic in e (Green strain and
+        interpolations of it) and the St. Venant-Kirchhoff law (energy-momentum time stepping). [N]"""
+        el, t, data = self.element, self.tables, self.element_data
+        Ea = el.strain(t, self.dofmap.gather(e_a), data)[0]
+        Eb = el.strain(t, self.dofmap.gather(e_b), data)[0]
+        _, dE, _ = el.strain(t, self.dofmap.gather(0.5 * (e_a + e_b)), data)
+        S_w = (0.5 * (Ea + Eb) @ self.D) * t.dV[..., None]
+        ne, nq = S_w.shape[:2]
+        f = np.einsum("eI,eIm->em", S_w.reshape(ne, nq * 6), dE.reshape(ne, nq * 6, 48))
+        return self.dofmap.scatter_vector(f)
+
     def elastic_forces(self, e=None):
         """F_e(e) = int S : dE/de dV (Eq. 21). Shape: (n_dof,) [N]."""
         return self.internal(e, tangent=False)[0]
@@ -206,3 +223,9 @@ class Model:
         optionally about a prestressed configuration e. Returns :class:`ancf.results.ModalResult`."""
         from .solvers.modal import solve_modes
         return solve_modes(self, k=k, e=e, **options)
+
+    def integrate(self, t_end, dt, method="generalized-alpha", **options):
+        """Time integration of M e'' + F_e(e) = F_ext (Eq. 22); see :mod:`ancf.solvers.dynamic`.
+        Returns a :class:`ancf.results.TimeHistory`."""
+        from .solvers.dynamic import integrate
+        return integrate(self, t_end, dt, method=method, **options)
