@@ -66,3 +66,38 @@ def convergence(rows, path, x="mesh", y="normalized", group=("element", "h_over_
     ax.legend(fontsize=8)
     fig.tight_layout()
     _save(fig, path)
+
+
+def energies(hist, path, title=""):
+    """Energy history: kinetic, strain, potential, external work and the total."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    en = hist.energy
+    for k in ("kinetic", "strain", "potential", "external_work", "dissipated"):
+        if np.any(en[k]):
+            ax.plot(hist.t, en[k], label=k)
+    ax.plot(hist.t, hist.total_energy, "k--", label="total (conserved)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("energy [J]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def trajectory(xyz, path, title=""):
+    """Trajectory of a point in 3D and its x, y, z histories."""
+    plt = _plt()
+    xyz = np.asarray(xyz)
+    fig = plt.figure(figsize=(6.0, 4.5))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2])
+    ax.scatter(*xyz[0], color="g", label="start")
+    ax.scatter(*xyz[-1], color="r", label="end")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    _save(fig, path)

@@ -72,6 +72,30 @@ def _cmd_reproduce(args):
     return 0
 
 
+def _cmd_example(args):
+    from ..io.atomic import write_json
+    from ..studies import examples
+    from .progress import Progress
+
+    n = int(round(args.t_end / args.dt))
+    with Progress(n, f"example {args.name}", enabled=not args.quiet, unit="step") as bar:
+        last = [0.0]
+
+        def tick(t, rate):
+            bar.update(f"t = {t:.4f} s, {rate:.0f} steps/s")
+            last[0] = t
+        hist, data = examples.run(args.name, t_end=args.t_end, dt=args.dt, method=args.method, mesh=args.mesh,
+                                  out=args.out, rho_inf=args.rho_inf, progress=tick)
+    print(hist)
+    E = hist.total_energy
+    print(f"total energy: start {E[0]:.6g} J, end {E[-1]:.6g} J; corner at the end {data['corner'][-1]}")
+    if args.json:
+        write_json(args.json, data)
+        print(f"wrote {args.json}")
+    print(f"wrote {args.out}/ (VTK series, npz, energy and trajectory plots)")
+    return 0
+
+
 def _positive_int(text):
     v = int(text)
     if v < 1:
@@ -127,6 +151,20 @@ def build_parser():
     p.add_argument("--out", default="out", metavar="DIR", help="output folder (default ./out)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("example", help="worked dynamic examples: the plate pendulum, a spinning drop",
+                       description="Integrate a worked example and write a VTK series, energy and trajectory plots.")
+    p.add_argument("name", choices=["pendulum", "drop"])
+    p.add_argument("--t-end", type=float, default=1.0, help="end time [s] (default 1)")
+    p.add_argument("--dt", type=float, default=1e-3, help="time step [s] (default 1e-3)")
+    p.add_argument("--method", default="generalized-alpha",
+                   choices=["generalized-alpha", "hht", "central-difference", "rk45"])
+    p.add_argument("--rho-inf", type=float, default=1.0, help="spectral radius of generalized-alpha (1 = trapezoidal)")
+    p.add_argument("--mesh", type=_positive_int, default=2, help="N: 2N x N elements (default 2)")
+    p.add_argument("--out", default="out/example", help="output folder")
+    p.add_argument("--json", metavar="PATH", help="write t, energies and the corner trajectory as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_example)
     return parser
 
 

@@ -302,7 +302,10 @@ def _alpha_step(sys_, ctx, t, h, e, v, a):
         hist.append(r / ref)
         if not np.isfinite(r):
             raise _NoConvergence(hist)
-        if r <= ctx["newton_tol"] * ref or (it > 0 and np.abs(da).max() <= 1e-13 * max(1.0, np.abs(a_new).max())):
+        # converged on the residual, or when the last correction moved the coordinates by no more
+        # than their round-off (absolute coordinates resolve ~1e-16 of the model size)
+        if r <= ctx["newton_tol"] * ref or (it > 0 and beta * h * h * np.abs(da).max()
+                                             <= 1e-13 * max(1.0, np.abs(e_new).max())):
             return t_new, e_new, v_new, a_new
         if it == ctx["max_iter"]:
             break
