@@ -137,12 +137,12 @@ def test_rigid_motion_produces_no_strain_energy():
 
 def test_checkpoint_and_resume_reproduce_an_uninterrupted_run(tmp_path):
     model, corner = examples.pendulum_model(mesh=1)
-    full = model.integrate(0.1, 2e-3)
+    full = model.integrate(0.1, 2e-3, checkpoint_every=10)
     ck = tmp_path / "state.npz"
     model2, _ = examples.pendulum_model(mesh=1)
     model2.integrate(0.1, 2e-3, checkpoint=str(ck), checkpoint_every=10, stop_after=25)
     model3, _ = examples.pendulum_model(mesh=1)
-    resumed = model3.integrate(0.1, 2e-3, resume=str(ck))
+    resumed = model3.integrate(0.1, 2e-3, resume=str(ck), checkpoint_every=10)
     np.testing.assert_array_equal(resumed.e[-1], full.e[-1])
     np.testing.assert_array_equal(resumed.t, full.t)
 
@@ -183,3 +183,30 @@ def test_example_command_writes_series_plots_and_json(tmp_path):
     assert np.abs(vtu.point_data["displacement"]).max() < 1e-12  # the first frame is the reference
     for png in ("pendulum_energy.png", "pendulum_corner.png"):
         assert (tmp_path / png).stat().st_size > 5000
+
+
+@pytest.mark.parametrize("damping", [{"rayleigh": (2.0, 0.0)}, {"rayleigh": (0.0, 1e-4)}, {"material_damping": 1e-4}])
+def test_damping_dissipates_and_the_energy_balance_closes(damping):
+    """With damping the mechanical energy decays, and kinetic + strain + potential + dissipated
+    stays at its initial value (to the trapezoidal accuracy of the bookkeeping)."""
+    mesh = ancf.rectangle(1, 0.2, 4, 1, 0.02)
+    model = ancf.Model(mesh, ancf.Material(2e8, 0.0, 1000.0))
+    model.fix(mesh.edge("x0"), "all")
+    model.add_gravity()
+    hist = model.integrate(0.3, 1e-3, **damping)
+    en = hist.energy
+    mech = en["kinetic"] + en["strain"] + en["potential"]
+    assert en["dissipated"][-1] > 0
+    assert np.all(np.diff(en["dissipated"]) >= -1e-15)
+    scale = np.abs(en["potential"]).max()
+    assert np.abs(hist.total_energy - hist.total_energy[0]).max() < 2e-3 * scale
+    assert mech[-1] < mech[0] + np.abs(mech).max()  # bounded
+    undamped = model.integrate(0.3, 1e-3)
+    assert np.abs(hist.energy["kinetic"][-50:]).max() < np.abs(undamped.energy["kinetic"][-50:]).max()
+
+
+def test_modified_and_full_newton_give_the_same_motion():
+    model, corner = examples.pendulum_model(mesh=1)
+    a = model.integrate(0.05, 2e-3, newton="full").positions(corner)[-1]
+    b = model.integrate(0.05, 2e-3, newton="modified").positions(corner)[-1]
+    np.testing.assert_allclose(a, b, atol=1e-7)

@@ -177,14 +177,15 @@ class Model:
         F = int (dE/de at the midpoint)^T S((E_a + E_b)/2) dV, so that
         F . (e_b - e_a) = W(e_b) - W(e_a) exactly for strains quadratic in e (Green strain and
         interpolations of it) and the St. Venant-Kirchhoff law (energy-momentum time stepping). [N]"""
-        el, t, data = self.element, self.tables, self.element_data
-        Ea = el.strain(t, self.dofmap.gather(e_a), data)[0]
-        Eb = el.strain(t, self.dofmap.gather(e_b), data)[0]
-        _, dE, _ = el.strain(t, self.dofmap.gather(0.5 * (e_a + e_b)), data)
-        S_w = (0.5 * (Ea + Eb) @ self.D) * t.dV[..., None]
-        ne, nq = S_w.shape[:2]
-        f = np.einsum("eI,eIm->em", S_w.reshape(ne, nq * 6), dE.reshape(ne, nq * 6, 48))
+        f = self.element.algorithmic_forces(self.tables, self.dofmap.gather(e_a), self.dofmap.gather(e_b),
+                                            self.D, self.element_data)
         return self.dofmap.scatter_vector(f)
+
+    def viscous_forces(self, e, v, eta):
+        """Kelvin-Voigt material damping S_v = eta D dE/dt: int dE^T S_v dV. [N]"""
+        f = self.element.viscous_forces(self.tables, self.dofmap.gather(e), self.dofmap.gather(v), self.D,
+                                        self.element_data)
+        return eta * self.dofmap.scatter_vector(f)
 
     def elastic_forces(self, e=None):
         """F_e(e) = int S : dE/de dV (Eq. 21). Shape: (n_dof,) [N]."""

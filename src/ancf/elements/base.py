@@ -96,6 +96,31 @@ class ElementVariant:
             K4[:, :, c, :, c] += Kg
         return f, K, W
 
+    def algorithmic_forces(self, tables, ea_el, eb_el, D, data=None):
+        """Discrete gradient of the strain energy between two states, per element (e, 16, 3):
+        int (dE/de at the midpoint)^T D (E_a + E_b)/2 dV (exact energy increment for strains
+        quadratic in e and a linear stress law)."""
+        if self._uses_default_kernel():
+            from ..kernels import green_algorithmic
+            if green_algorithmic is not None:
+                return green_algorithmic(tables, ea_el, eb_el, D)
+        Ea = self.strain(tables, ea_el, data)[0]
+        Eb = self.strain(tables, eb_el, data)[0]
+        _, dE, _ = self.strain(tables, 0.5 * (ea_el + eb_el), data)
+        S_w = (0.5 * (Ea + Eb) @ D) * tables.dV[..., None]
+        ne, nq = S_w.shape[:2]
+        return np.einsum("eI,eIm->em", S_w.reshape(ne, nq * 6), dE.reshape(ne, nq * 6, 48)).reshape(ne, 16, 3)
+
+    def viscous_forces(self, tables, e_el, v_el, D, data=None):
+        """Kelvin-Voigt viscous stress D dE/dt: forces int dE^T D (dE v) dV per element (e, 16, 3)
+        (times the retardation time eta [s] by the caller)."""
+        _, dE, _ = self.strain(tables, e_el, data)
+        ne, nq = dE.shape[:2]
+        A = dE.reshape(ne, nq, 6, 48)
+        Edot = np.einsum("eqIm,em->eqI", A, v_el.reshape(ne, 48))
+        S_w = (Edot @ D) * tables.dV[..., None]
+        return np.einsum("eqI,eqIm->em", S_w, A).reshape(ne, 16, 3)
+
     def stresses(self, tables, e_el, D, data=None):
         """Green strain E and second Piola-Kirchhoff stress S at the quadrature points, (e, q, 6)."""
         E, _, _ = self.strain(tables, e_el, data)

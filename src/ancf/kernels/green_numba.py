@@ -111,3 +111,62 @@ def green_response(tables, e_el, D, tangent=True):
     W = np.zeros(ne)
     _kernel(u, tables.B, tables.R0, tables.dV, np.ascontiguousarray(D, dtype=float), tangent, f, K, W)
     return f.reshape(ne, 16, 3), (K if tangent else None), W
+
+
+@nb.njit(parallel=True, cache=True)
+def _algorithmic_kernel(ua, ub, B, R0, dV, D, f):
+    ne, nq = dV.shape
+    pairs = _PAIRS
+    for el in nb.prange(ne):
+        Ha = np.empty((3, 3))
+        Hb = np.empty((3, 3))
+        Fm = np.empty((3, 3))
+        Ebar = np.empty(6)
+        S = np.empty(6)
+        for q in range(nq):
+            for c in range(3):
+                for j in range(3):
+                    sa = 0.0
+                    sb = 0.0
+                    for k in range(16):
+                        sa += ua[el, k, c] * B[el, q, k, j]
+                        sb += ub[el, k, c] * B[el, q, k, j]
+                    Ha[c, j] = sa
+                    Hb[c, j] = sb
+                    Fm[c, j] = R0[el, q, c, j] + 0.5 * (sa + sb)
+            for I in range(6):
+                i = pairs[I, 0]
+                j = pairs[I, 1]
+                a = 0.0
+                for c in range(3):
+                    r_i = R0[el, q, c, i]
+                    r_j = R0[el, q, c, j]
+                    a += r_i * Ha[c, j] + Ha[c, i] * r_j + Ha[c, i] * Ha[c, j]
+                    a += r_i * Hb[c, j] + Hb[c, i] * r_j + Hb[c, i] * Hb[c, j]
+                Ebar[I] = 0.25 * a if i == j else 0.5 * a
+            w = dV[el, q]
+            for I in range(6):
+                acc = 0.0
+                for J in range(6):
+                    acc += D[I, J] * Ebar[J]
+                S[I] = acc * w
+            for k in range(16):
+                for c in range(3):
+                    acc = 0.0
+                    for I in range(6):
+                        i = pairs[I, 0]
+                        j = pairs[I, 1]
+                        if i == j:
+                            acc += S[I] * B[el, q, k, i] * Fm[c, i]
+                        else:
+                            acc += S[I] * (B[el, q, k, i] * Fm[c, j] + B[el, q, k, j] * Fm[c, i])
+                    f[el, 3 * k + c] += acc
+
+
+def green_algorithmic(tables, ea_el, eb_el, D):
+    """Discrete-gradient elastic force (midpoint dE/de, mean Green strain) per element, (e, 16, 3)."""
+    ne = ea_el.shape[0]
+    f = np.zeros((ne, 48))
+    _algorithmic_kernel(np.ascontiguousarray(ea_el - tables.e0_el), np.ascontiguousarray(eb_el - tables.e0_el),
+                        tables.B, tables.R0, tables.dV, np.ascontiguousarray(D, dtype=float), f)
+    return f.reshape(ne, 16, 3)

@@ -47,7 +47,7 @@ def alpha_parameters(method, rho_inf):
 class _System:
     """Reduced, constraint-aware right-hand sides shared by every method."""
 
-    def __init__(self, model, loads, prescribed, rayleigh, backend):
+    def __init__(self, model, loads, prescribed, rayleigh, backend, material_damping=0.0):
         self.model = model
         self.M = model.mass_matrix()
         n = model.n_dof
@@ -66,6 +66,9 @@ class _System:
         self.M_ff = self.red.matrix(self.M)
         self.loads = loads
         self.alpha, self.beta_r = rayleigh if rayleigh is not None else (0.0, 0.0)
+        self.eta = float(material_damping or 0.0)
+        if self.eta < 0 or self.alpha < 0 or self.beta_r < 0:
+            raise ValueError("damping parameters (rayleigh alpha, beta and material_damping eta) must be >= 0")
         self.backend = backend
         self.K0 = model.stiffness_matrix() if self.beta_r else None
         self.F_grav = model.gravity_force
@@ -96,12 +99,19 @@ class _System:
             F += _evaluate_load(self.loads, t, len(e))
         return F
 
-    def damping_force(self, v):
-        if not (self.alpha or self.beta_r):
+    @property
+    def damped(self):
+        return bool(self.alpha or self.beta_r or self.eta)
+
+    def damping_force(self, v, e):
+        """Rayleigh (alpha M + beta K0) v plus the Kelvin-Voigt material damping force. [N]"""
+        if not self.damped:
             return 0.0
         f = self.alpha * (self.M @ v)
         if self.beta_r:
             f = f + self.beta_r * (self.K0 @ v)
+        if self.eta:
+            f = f + self.model.viscous_forces(e, v, self.eta)
         return f
 
     def damping_matrix(self):
@@ -127,11 +137,14 @@ def _evaluate_load(loads, t, n):
 def integrate(model, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=None, v_init=None, loads=None,
               prescribed=None, rayleigh=None, output_every=1, points=None, checkpoint=None, checkpoint_every=100,
               resume=None, progress=None, newton_tol=1e-8, max_iter=20, max_cuts=8, backend=None,
-              stop_after=None, energy_conserving=True):
+              stop_after=None, energy_conserving=True, material_damping=0.0, newton="modified"):
     """Integrate the model from t = 0 (or a checkpoint) to ``t_end`` with step ``dt`` [s].
 
     ``loads``: F(t) callable or (times, forces) table of generalized forces (n_dof,) added to the
-    model's loads; ``rayleigh``: (alpha, beta) for C = alpha M + beta K0; ``points``: reference
+    model's loads; ``rayleigh``: (alpha, beta) for C = alpha M + beta K0; ``material_damping``:
+    Kelvin-Voigt retardation time eta [s] (viscous stress eta D dE/dt); ``newton``: "full"
+    (tangent every iteration) or "modified" (factorisation kept while Newton converges at
+    least linearly, refreshed otherwise); ``points``: reference
     points (x, y, z) whose positions are sampled (nearest node); ``progress(t, steps_per_s)``;
     ``stop_after``: stop after that many steps (to test checkpoints). With ``rho_inf = 1`` and
     ``energy_conserving`` the trapezoidal rule uses the discrete gradient of the strain energy
@@ -149,7 +162,9 @@ def integrate(model, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=
         raise ValueError(f"t_end = {t_end}: must be >= 0 s")
     if model.material.rho <= 0:
         raise ValueError("dynamics needs a density: Material(..., rho > 0)")
-    sys_ = _System(model, loads, prescribed, rayleigh, backend)
+    if newton not in ("full", "modified"):
+        raise ValueError(f"newton = {newton!r}: expected 'full' or 'modified'")
+    sys_ = _System(model, loads, prescribed, rayleigh, backend, material_damping)
     hist = TimeHistory(model, points)
     if resume is not None:
         state = hist.load_checkpoint(resume)
@@ -169,7 +184,8 @@ def integrate(model, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=
     stepper = _STEPPERS[method]
     ctx = {"lu_M": None if method.startswith("gen") or method == "hht" else factorize(sys_.M_ff, backend),
            "params": alpha_parameters(method, rho_inf) if method in ("generalized-alpha", "hht") else None,
-           "newton_tol": newton_tol, "max_iter": max_iter, "max_cuts": max_cuts}
+           "newton_tol": newton_tol, "max_iter": max_iter, "max_cuts": max_cuts, "newton": newton,
+           "lu": None, "lu_h": None}
     ctx["energy_conserving"] = (energy_conserving and ctx["params"] is not None
                                 and ctx["params"][0] == ctx["params"][1] == 0.5)
     wall0 = time.perf_counter()
@@ -183,13 +199,17 @@ def integrate(model, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=
         F_new = sys_.external(t, e)
         # trapezoidal work of the non-gravity loads and of the damping forces
         W_ext += 0.5 * np.dot(F_old + F_new, (e - hist.last_e))
-        if rayleigh is not None:
-            fd0, fd1 = sys_.damping_force(v_old), sys_.damping_force(v)
+        if sys_.damped:
+            fd0, fd1 = sys_.damping_force(v_old, hist.last_e), sys_.damping_force(v, e)
             W_diss += 0.5 * np.dot(fd0 + fd1, (e - hist.last_e))
         if step % output_every == 0 or t >= t_end - 1e-12 * max(1.0, t_end):
             hist.record(t, e, v, W_ext, W_diss, sys_)
         else:
             hist.last_e = e.copy()
+        if step % checkpoint_every == 0:
+            # the modified-Newton factorisation restarts on this fixed schedule, so that a run
+            # resumed from a checkpoint repeats the uninterrupted one bit for bit
+            ctx["lu"] = None
         if checkpoint is not None and step % checkpoint_every == 0:
             hist.save_checkpoint(checkpoint, {"t": t, "e": e, "v": v, "a": a, "step": step, "W_ext": W_ext,
                                               "W_diss": W_diss, "dt": dt})
@@ -207,7 +227,7 @@ def _acceleration(sys_, t, e, v, lu_M):
     xc, vc, ac = sys_.constrained(t)
     a = np.zeros(model.n_dof)
     a[sys_.fixed] = ac
-    R = sys_.external(t, e) + sys_.F_grav - model.elastic_forces(e) - sys_.damping_force(v) - sys_.M @ a
+    R = sys_.external(t, e) + sys_.F_grav - model.elastic_forces(e) - sys_.damping_force(v, e) - sys_.M @ a
     a[sys_.free] = lu_M.solve(R[sys_.free])
     return a
 
@@ -284,6 +304,10 @@ def _alpha_step(sys_, ctx, t, h, e, v, a):
     # constrained positions from the prescribed values; Newmark for the rest
     hist = []
     C = sys_.damping_matrix() if (sys_.alpha or sys_.beta_r) else None
+    modified = ctx["newton"] == "modified"
+    if ctx["lu_h"] != h:
+        ctx["lu"] = None
+    r_prev = None
     for it in range(ctx["max_iter"] + 1):
         e_new = e + h * v + h * h * ((0.5 - beta) * a + beta * a_new)
         v_new = v + h * ((1 - gamma) * a + gamma * a_new)
@@ -292,15 +316,17 @@ def _alpha_step(sys_, ctx, t, h, e, v, a):
         v_f = (1 - af) * v_new + af * v
         a_m = (1 - am) * a_new + am * a
         t_f = t_new - af * h
-        F, K, _ = model.internal(e_f, tangent=True)
+        need_tangent = not modified or ctx["lu"] is None
+        F, K, _ = model.internal(e_f, tangent=need_tangent)
         if ctx["energy_conserving"]:
             F = model.algorithmic_forces(e, e_new)  # exact strain-energy increment
-        R = sys_.M @ a_m + F + sys_.damping_force(v_f) - sys_.external(t_f, e_f) - sys_.F_grav
+        R = sys_.M @ a_m + F + sys_.damping_force(v_f, e_f) - sys_.external(t_f, e_f) - sys_.F_grav
         r = np.linalg.norm(R[free])
         ref = max(np.linalg.norm((sys_.M @ a_m)[free]), np.linalg.norm(F[free]),
                   np.linalg.norm(sys_.F_grav[free]), 1e-30)
         hist.append(r / ref)
         if not np.isfinite(r):
+            ctx["lu"] = None
             raise _NoConvergence(hist)
         # converged on the residual, or when the last correction moved the coordinates by no more
         # than their round-off (absolute coordinates resolve ~1e-16 of the model size)
@@ -309,24 +335,37 @@ def _alpha_step(sys_, ctx, t, h, e, v, a):
             return t_new, e_new, v_new, a_new
         if it == ctx["max_iter"]:
             break
-        # d R / d a_{n+1} = (1 - am) M + (1 - af) gamma h C + (1 - af) beta h^2 K; M, K and C
-        # share the assembled CSR pattern, so their values combine directly
-        data = (1 - am) * sys_.M.data + (1 - af) * beta * h * h * K.data
-        if C is not None:
-            data = data + (1 - af) * gamma * h * C.data
-        S = sp.csr_matrix((data, K.indices, K.indptr), shape=K.shape)
-        Kl = model.load_stiffness(e_f)
-        try:
-            if Kl is None:
-                Sf = sys_.red.matrix(S)
-            else:
-                S = (S - (1 - af) * beta * h * h * Kl).tocsr()
-                S.sort_indices()
-                Sf = S[free][:, free]
-            da = factorize(Sf, sys_.backend).solve(-R[free])
-        except SolverError:
-            raise _NoConvergence(hist) from None
+        if modified and ctx["lu"] is not None and r_prev is not None and r > 0.5 * r_prev:
+            ctx["lu"] = None  # converging too slowly: refresh the tangent
+            F, K, _ = model.internal(e_f, tangent=True)
+        r_prev = r
+        if ctx["lu"] is None or not modified:
+            if K is None:
+                F_, K, _ = model.internal(e_f, tangent=True)
+            # d R / d a_{n+1} = (1 - am) M + (1 - af) gamma h C + (1 - af) beta h^2 K; M, K and C
+            # share the assembled CSR pattern, so their values combine directly
+            data = (1 - am) * sys_.M.data + (1 - af) * beta * h * h * K.data
+            if C is not None:
+                data = data + (1 - af) * gamma * h * C.data
+            if sys_.eta:
+                data = data + (1 - af) * gamma * h * sys_.eta * K.data  # Kelvin-Voigt ~ eta K
+            S = sp.csr_matrix((data, K.indices, K.indptr), shape=K.shape)
+            Kl = model.load_stiffness(e_f)
+            try:
+                if Kl is None:
+                    Sf = sys_.red.matrix(S)
+                else:
+                    S = (S - (1 - af) * beta * h * h * Kl).tocsr()
+                    S.sort_indices()
+                    Sf = S[free][:, free]
+                ctx["lu"] = factorize(Sf, sys_.backend)
+                ctx["lu_h"] = h
+            except SolverError:
+                ctx["lu"] = None
+                raise _NoConvergence(hist) from None
+        da = ctx["lu"].solve(-R[free])
         a_new[free] += da
+    ctx["lu"] = None
     raise _NoConvergence(hist)
 
 
