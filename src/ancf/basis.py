@@ -13,23 +13,30 @@ from .shape import shape_functions
 
 
 def effective_shape(mesh, points):
-    """Element shape functions at parametric ``points`` (n_qp, 3) including the nodal scaling J.
+    """Element shape functions at parametric ``points`` including the nodal scaling J.
 
+    ``points``: (n_qp, 3), the same in every element, or (n_elem, n_qp, 3) per element.
     Shape: returns S (n_elem, n_qp, 16) and dS (n_elem, n_qp, 16, 3) (derivatives along xi,
     eta, zeta), so that r = sum_k S_k e_el[k] with e_el the element's global-slot coordinates.
     """
-    S_par, dS_par = shape_functions(points[:, 0], points[:, 1], points[:, 2])  # (q,16), (q,16,3)
-    S_par = S_par.reshape(-1, 4, 4)
-    dS_par = dS_par.reshape(-1, 4, 4, 3)
+    points = np.asarray(points, dtype=float)
+    per_element = points.ndim == 3
+    S_par, dS_par = shape_functions(points[..., 0], points[..., 1], points[..., 2])  # (..q,16), (..q,16,3)
+    S_par = S_par.reshape(points.shape[:-1] + (4, 4))
+    dS_par = dS_par.reshape(points.shape[:-1] + (4, 4, 3))
+    if not per_element:
+        S_par = np.broadcast_to(S_par, (mesh.n_elements,) + S_par.shape)
+        dS_par = np.broadcast_to(dS_par, (mesh.n_elements,) + dS_par.shape)
+    nq = S_par.shape[1]
     # slot 0 (position) is unscaled; gradient slot b of node n: sum_a H_{n,a} J[b, a]
     J = mesh.J  # (e, n, b, a)
-    S = np.empty((mesh.n_elements, len(points), 4, 4))
-    S[:, :, :, 0] = S_par[None, :, :, 0]
-    S[:, :, :, 1:] = np.einsum("qna,enba->eqnb", S_par[:, :, 1:], J)
-    dS = np.empty((mesh.n_elements, len(points), 4, 4, 3))
-    dS[:, :, :, 0] = dS_par[None, :, :, 0]
-    dS[:, :, :, 1:] = np.einsum("qnad,enba->eqnbd", dS_par[:, :, 1:], J)
-    return S.reshape(mesh.n_elements, len(points), 16), dS.reshape(mesh.n_elements, len(points), 16, 3)
+    S = np.empty((mesh.n_elements, nq, 4, 4))
+    S[:, :, :, 0] = S_par[:, :, :, 0]
+    S[:, :, :, 1:] = np.einsum("eqna,enba->eqnb", S_par[:, :, :, 1:], J)
+    dS = np.empty((mesh.n_elements, nq, 4, 4, 3))
+    dS[:, :, :, 0] = dS_par[:, :, :, 0]
+    dS[:, :, :, 1:] = np.einsum("eqnad,enba->eqnbd", dS_par[:, :, :, 1:], J)
+    return S.reshape(mesh.n_elements, nq, 16), dS.reshape(mesh.n_elements, nq, 16, 3)
 
 
 def local_frame(J0):
@@ -51,9 +58,15 @@ class Tables:
     local frame, R (e, q, 3, 3) local frame, dV (e, q) = w det(d rbar / d xi) [m^3].
     """
 
-    def __init__(self, mesh, order=(4, 4, 2)):
-        self.order = tuple(order)
-        self.points, self.weights = tensor_rule(order)
+    def __init__(self, mesh, order=(4, 4, 2), points=None, weights=None):
+        """``points`` (n, 3) / ``weights`` (n,) replace the Gauss rule (e.g. output points)."""
+        if points is None:
+            self.order = tuple(order)
+            self.points, self.weights = tensor_rule(order)
+        else:
+            self.order = None
+            self.points = np.asarray(points, dtype=float).reshape(-1, 3)
+            self.weights = np.ones(len(self.points)) if weights is None else np.asarray(weights, float)
         self.S, self.dS = effective_shape(mesh, self.points)
         e0 = mesh.e0.reshape(-1, 12)[mesh.elements].reshape(mesh.n_elements, 16, 3)
         J0 = np.einsum("ekc,eqka->eqca", e0, self.dS)  # d rbar / d xi: (e, q, c, a)

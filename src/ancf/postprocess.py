@@ -86,3 +86,59 @@ def positions(model, e, points):
     from .basis import effective_shape
     S, _ = effective_shape(model.mesh, np.asarray(points, dtype=float))
     return np.einsum("epk,ekc->epc", S, model.dofmap.gather(e))
+
+
+def von_mises(S):
+    """von Mises equivalent of Voigt stresses [xx, yy, zz, yz, xz, xy]. Shape: (..., 6) -> (...) [Pa]"""
+    sxx, syy, szz, syz, sxz, sxy = np.moveaxis(S, -1, 0)
+    return np.sqrt(0.5 * ((sxx - syy) ** 2 + (syy - szz) ** 2 + (szz - sxx) ** 2)
+                   + 3.0 * (syz ** 2 + sxz ** 2 + sxy ** 2))
+
+
+def evaluate(model, e, element, xi, eta, zeta=0.0):
+    """Position, displacement, Green strain and 2nd Piola-Kirchhoff stress at parametric points
+    (xi, eta, zeta) of one element (strain and stress in the local plate frame, Voigt).
+
+    Returns a dict of arrays of shape (n, 3), (n, 3), (n, 6), (n, 6), (n,) for von Mises.
+    """
+    from .basis import Tables
+    from .mesh import Mesh
+    xi, eta, zeta = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, dtype=float)) for a in (xi, eta, zeta)))
+    element = int(element)
+    if not 0 <= element < model.mesh.n_elements:
+        raise ValueError(f"element {element}: does not exist (0..{model.mesh.n_elements - 1})")
+    mesh = model.mesh
+    sub = Mesh(mesh.nodes, mesh.elements[element:element + 1], mesh.thickness, mesh.e0, mesh.J[element:element + 1])
+    pts = np.column_stack([xi.ravel(), eta.ravel(), zeta.ravel()])
+    t = Tables(sub, points=pts)
+    dofs = model.dofmap.dofs[element]
+    e_el = np.asarray(e)[dofs].reshape(1, 16, 3)
+    e0_el = model.e0[dofs].reshape(1, 16, 3)
+    r = np.einsum("eqk,ekc->qc", t.S, e_el)
+    r0 = np.einsum("eqk,ekc->qc", t.S, e0_el)
+    E, S = model.element.stresses(t, e_el, model.D, model.element.prepare(sub, t))
+    return {"position": r, "displacement": r - r0, "strain": E[0], "stress": S[0], "von_mises": von_mises(S[0])}
+
+
+def locate(model, point, tol=1e-9, iterations=30):
+    """(element, xi, eta, zeta) of a reference point (x, y, z): Newton inversion of the
+    reference map r_bar(xi) in every element, the first that contains the point."""
+    from .basis import effective_shape
+    X = np.asarray(point, dtype=float)
+    mesh = model.mesh
+    e0 = model.dofmap.gather(model.e0)
+    p = np.zeros((mesh.n_elements, 3))
+    for _ in range(iterations):
+        S, dS = effective_shape(mesh, p[:, None, :])  # each element at its own guess
+        r = np.einsum("ek,ekc->ec", S[:, 0], e0)
+        J = np.einsum("eka,ekc->eca", dS[:, 0], e0)
+        dp = np.linalg.solve(J, (X - r)[..., None])[..., 0]
+        p = np.clip(p + dp, -3, 3)
+        if np.abs(dp).max() < 1e-13:
+            break
+    inside = np.all(np.abs(p) <= 1 + tol * 1e3, axis=1)
+    if not inside.any():
+        raise ValueError(f"point {X.tolist()}: outside the reference plate")
+    k = int(np.flatnonzero(inside)[0])
+    return k, float(p[k, 0]), float(p[k, 1]), float(p[k, 2])
+
