@@ -29,5 +29,9 @@ class ConvergenceError(AncfError, RuntimeError):
         self.history = list(history or [])
 
 
+class CaseError(AncfError, ValueError):
+    """A malformed case file: names the file, the key and what was expected."""
+
+
 class SolverError(AncfError, RuntimeError):
     """A linear solve that failed (singular matrix, non-finite values)."""

@@ -148,3 +148,35 @@ def _edge_weights(X):
     w = np.empty(len(X))
     w[order] = w_sorted
     return w / w.sum()
+
+
+#: local edges of the element: (node a, node b, fixed parametric axis, its value)
+_EDGES = ((0, 1, 1, -1.0), (1, 2, 0, 1.0), (2, 3, 1, 1.0), (3, 0, 0, -1.0))
+
+
+def edge_load(model, nodes, force_per_length, order=4):
+    """Dead line load [N/m] along the element edges whose both nodes lie in ``nodes``, on the
+    mid-surface: F = int_edge S(zeta = 0)^T t ds. Shape: (n_dof,)."""
+    t = _vector3("edge load force per length", force_per_length)
+    sel = np.zeros(model.mesh.n_nodes, dtype=bool)
+    sel[np.asarray(nodes, dtype=np.int64)] = True
+    el = model.mesh.elements
+    x, w = gauss_legendre(order)
+    e0 = model.dofmap.gather(model.e0)
+    total = np.zeros((model.mesh.n_elements, 16, 3))
+    found = False
+    for a, b, axis, value in _EDGES:
+        on = sel[el[:, a]] & sel[el[:, b]]
+        if not on.any():
+            continue
+        found = True
+        pts = np.zeros((order, 3))
+        pts[:, axis] = value
+        pts[:, 1 - axis] = x
+        S, dS = effective_shape(model.mesh, pts)
+        tangent = np.einsum("ekc,eqk->eqc", e0, dS[..., 1 - axis])
+        ds = np.linalg.norm(tangent, axis=-1) * w[None, :]
+        total += on[:, None, None] * np.einsum("eqk,eq,c->ekc", S, ds, t)
+    if not found:
+        raise LoadError("edge load: no element edge has both nodes in the selection")
+    return model.dofmap.scatter_vector(total)

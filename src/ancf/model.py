@@ -112,6 +112,12 @@ class Model:
         self._load_log.append("pressure")
         return self
 
+    def add_edge_load(self, nodes, force_per_length):
+        """Dead line load [N/m] along the element edges between the selected ``nodes``."""
+        self._F_const += _loads.edge_load(self, nodes, force_per_length)
+        self._load_log.append("edge load")
+        return self
+
     def add_point_force(self, node, force):
         """Point force [N] at a node."""
         self._F_const += _loads.point_force(self, node, force)

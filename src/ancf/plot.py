@@ -101,3 +101,17 @@ def trajectory(xyz, path, title=""):
     ax.set_title(title)
     ax.legend(fontsize=8)
     _save(fig, path)
+
+
+def load_displacement(rows, path, title="Load-displacement curve"):
+    """|u| of a node against the load factor."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.5, 4.0))
+    ax.plot([r["u"] for r in rows], [r["mesh"] for r in rows], "o-", label=rows[0]["element"] if rows else "")
+    ax.set_xlabel("|u| [m]")
+    ax.set_ylabel("load factor")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, path)

@@ -1,5 +1,6 @@
 """The ``ancf`` command: one sub-command per study or task."""
 import argparse
+import os
 import sys
 
 from ..errors import AncfError
@@ -96,6 +97,19 @@ def _cmd_example(args):
     return 0
 
 
+def _cmd_run(args):
+    from ..case import load_case, run_case
+    from .progress import Progress
+
+    case = load_case(args.case)  # CaseError (exit 2) before anything runs
+    out = args.out or os.path.splitext(os.path.basename(args.case))[0] + "_out"
+    with Progress(None, f"run {os.path.basename(args.case)}", enabled=not args.quiet, unit="step") as bar:
+        summary = run_case(case, out, progress=bar.update)
+    print(f"{summary['analysis']} analysis of {summary['elements']} elements ({summary['element']}) done; "
+          f"wrote {out}/result.json")
+    return 0
+
+
 def _positive_int(text):
     v = int(text)
     if v < 1:
@@ -151,6 +165,15 @@ def build_parser():
     p.add_argument("--out", default="out", metavar="DIR", help="output folder (default ./out)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("run", help="run a TOML case file",
+                       description="Validate and run a case file (geometry, element, material, constraints, "
+                                   "loads, analysis, output); writes DIR/result.json, VTK files and plots. "
+                                   "A malformed case exits with status 2 and writes nothing.")
+    p.add_argument("case", metavar="CASE.toml")
+    p.add_argument("--out", metavar="DIR", help="output folder (default CASE_out)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("example", help="worked dynamic examples: the plate pendulum, a spinning drop",
                        description="Integrate a worked example and write a VTK series, energy and trajectory plots.")

@@ -1,0 +1,309 @@
+"""The case-file schema: every key with its type, default, admissible values and meaning.
+
+``validate(data, source)`` checks a parsed TOML document completely before anything runs and
+returns it with defaults filled in; the first problem raises :class:`ancf.errors.CaseError`
+naming the file, the key and what was expected. ``reference_markdown()`` renders this schema
+as the case-file reference of the docs (a test keeps the committed page equal to it).
+"""
+import math
+import tomllib
+
+from ..errors import CaseError
+
+NUMBER, INTEGER, STRING, BOOL, VECTOR3, NAMES, MATRIX, INTLIST = (
+    "number", "integer", "string", "boolean", "3 numbers", "list of names", "list of lists of numbers",
+    "list of integers")
+
+# section -> list of (key, type, default or REQUIRED, description, choices)
+REQUIRED = object()
+SECTIONS = {
+    "geometry": [
+        ("type", STRING, "rectangle", "mesh kind", ("rectangle", "quad_mesh", "gmsh", "cylindrical_panel")),
+        ("thickness", NUMBER, REQUIRED, "plate thickness H [m], > 0", None),
+        ("lx", NUMBER, None, "rectangle: length in x [m]", None),
+        ("ly", NUMBER, None, "rectangle: length in y [m]", None),
+        ("nx", INTEGER, None, "rectangle / cylindrical_panel: elements along x (arc)", None),
+        ("ny", INTEGER, None, "rectangle / cylindrical_panel: elements along y (axis)", None),
+        ("origin", VECTOR3, [0.0, 0.0, 0.0], "rectangle: position of the corner (x0, y0) [m]", None),
+        ("nodes", MATRIX, None, "quad_mesh: node coordinates [[x, y] or [x, y, z], ...] [m]", None),
+        ("elements", MATRIX, None, "quad_mesh: 4 node indices per element, counter-clockwise", None),
+        ("file", STRING, None, "gmsh: path of a .msh file with quadrilaterals (relative to the case)", None),
+        ("radius", NUMBER, None, "cylindrical_panel: radius [m]", None),
+        ("angle", NUMBER, None, "cylindrical_panel: opening angle [rad]", None),
+        ("length", NUMBER, None, "cylindrical_panel: axial length [m]", None),
+    ],
+    "element": [
+        ("name", STRING, "P48", "element variant (see `ancf.element_names()`)", "registry"),
+        ("order", INTLIST, [4, 4, 2], "Gauss points (n_xi, n_eta, n_zeta) for forces and tangent", None),
+    ],
+    "material": [
+        ("E", NUMBER, REQUIRED, "Young's modulus [Pa], > 0", None),
+        ("nu", NUMBER, REQUIRED, "Poisson's ratio, in (-1, 0.5)", None),
+        ("rho", NUMBER, 0.0, "density [kg/m^3], >= 0 (> 0 for modal and dynamic analyses)", None),
+        ("k_s", NUMBER, 1.0, "shear correction factor (plane-stress law)", None),
+    ],
+    "analysis": [
+        ("type", STRING, REQUIRED, "what to solve", ("static", "modal", "dynamic")),
+        ("steps", INTEGER, 1, "static: load steps", None),
+        ("linear", BOOL, False, "static: solve K0 u = F instead of Newton", None),
+        ("modes", INTEGER, 10, "modal: number of elastic modes", None),
+        ("t_end", NUMBER, None, "dynamic: end time [s], >= 0", None),
+        ("dt", NUMBER, None, "dynamic: time step [s], > 0", None),
+        ("method", STRING, "generalized-alpha", "dynamic: integrator",
+         ("generalized-alpha", "hht", "central-difference", "rk45")),
+        ("rho_inf", NUMBER, 1.0, "dynamic: spectral radius of generalized-alpha, in [0, 1]", None),
+        ("rayleigh", INTLIST + "/numbers", None, "dynamic: Rayleigh damping (alpha [1/s], beta [s])", None),
+        ("initial_spin", VECTOR3, None, "dynamic: initial angular velocity about the plate centre [rad/s]",
+         None),
+    ],
+    "output": [
+        ("vtk", BOOL, True, "write VTK files (.vtu / .pvd) for ParaView", None),
+        ("plots", BOOL, True, "write PNG plots", None),
+        ("points", MATRIX, [], "reference points [[x, y, z], ...] whose displacement is reported", None),
+        ("every", INTEGER, 10, "dynamic: write every n-th step to VTK", None),
+    ],
+}
+# list sections: [[constraints]] and [[loads]]
+CONSTRAINT = [
+    ("edge", STRING, None, "select the nodes of a bounding-box edge", ("x0", "x1", "y0", "y1")),
+    ("nodes", INTLIST, None, "select nodes by index", None),
+    ("where", STRING, None, "select nodes by a predicate on x, y, z, e.g. \"x < 1e-9 and y > 0.2\"", None),
+    ("fix", NAMES, REQUIRED, "coordinate names (r1 .. rz3) or groups (r, rx, ry, rz, all)", None),
+    ("value", NUMBER, None, "prescribed value of every named coordinate (default: the initial one)", None),
+]
+LOAD = [
+    ("type", STRING, REQUIRED, "load kind", ("body", "gravity", "pressure", "edge", "point", "end_moment")),
+    ("b", VECTOR3, None, "body: force per volume [N/m^3]", None),
+    ("g", VECTOR3, [0.0, 0.0, -9.81], "gravity: acceleration [m/s^2]", None),
+    ("q", NUMBER, None, "pressure: dead pressure along the reference normal [N/m^2]", None),
+    ("edge", STRING, None, "edge / end_moment: the loaded edge", ("x0", "x1", "y0", "y1")),
+    ("force", VECTOR3, None, "point: force [N]; edge: force per length [N/m]", None),
+    ("node", INTEGER, None, "point: node index", None),
+    ("at", VECTOR3, None, "point: reference position (the nearest node is loaded) [m]", None),
+    ("M", NUMBER, None, "end_moment: conservative moment [N m]", None),
+    ("axis", VECTOR3, None, "end_moment: moment axis", None),
+]
+
+
+def _type_ok(kind, v):
+    num = isinstance(v, (int, float)) and not isinstance(v, bool)
+    if kind == NUMBER:
+        return num and math.isfinite(v)
+    if kind == INTEGER:
+        return isinstance(v, int) and not isinstance(v, bool)
+    if kind == STRING:
+        return isinstance(v, str)
+    if kind == BOOL:
+        return isinstance(v, bool)
+    if kind == VECTOR3:
+        return isinstance(v, list) and len(v) == 3 and all(_type_ok(NUMBER, x) for x in v)
+    if kind == NAMES:
+        return (isinstance(v, str) or (isinstance(v, list) and v and all(isinstance(x, str) for x in v)))
+    if kind == MATRIX:
+        return isinstance(v, list) and all(isinstance(r, list) and all(_type_ok(NUMBER, x) for x in r) for r in v)
+    if kind.startswith(INTLIST):
+        elem = NUMBER if kind.endswith("numbers") else INTEGER
+        return isinstance(v, list) and all(_type_ok(elem, x) for x in v)
+    raise AssertionError(kind)
+
+
+class _Checker:
+    def __init__(self, source):
+        self.source = source
+
+    def fail(self, where, message):
+        raise CaseError(f"{self.source}: {where}: {message}")
+
+    def table(self, data, spec, where):
+        if not isinstance(data, dict):
+            self.fail(where, "expected a table of keys")
+        known = {k for k, *_ in spec}
+        for key in data:
+            if key not in known:
+                self.fail(where, f"unknown key {key!r}; expected one of {', '.join(sorted(known))}")
+        out = {}
+        for key, kind, default, _, choices in spec:
+            if key not in data:
+                if default is REQUIRED:
+                    self.fail(where, f"missing key {key!r} ({kind})")
+                out[key] = default
+                continue
+            v = data[key]
+            if not _type_ok(kind, v):
+                self.fail(f"{where} {key} = {v!r}", f"expected {kind}")
+            if choices == "registry":
+                from ..elements import element_names
+                choices = tuple(element_names())
+            if choices and v not in choices:
+                self.fail(f"{where} {key} = {v!r}", f"expected one of {', '.join(choices)}")
+            out[key] = v
+        return out
+
+    def positive(self, table, key, where, strict=True):
+        v = table[key]
+        if v is None:
+            return
+        if (strict and not v > 0) or (not strict and v < 0):
+            self.fail(f"{where} {key} = {v!r}", f"must be {'>' if strict else '>='} 0")
+
+
+def validate(data, source="<case>"):
+    """Check a parsed case document; returns it normalised (defaults filled in)."""
+    c = _Checker(source)
+    if not isinstance(data, dict):
+        c.fail("document", "expected TOML tables")
+    known = set(SECTIONS) | {"constraints", "loads", "title"}
+    for key in data:
+        if key not in known:
+            c.fail(f"[{key}]", f"unknown section; expected {', '.join(sorted(known))}")
+    for sec in ("geometry", "material", "analysis"):
+        if sec not in data:
+            c.fail(f"[{sec}]", "missing section")
+    case = {"title": data.get("title", "")}
+    if not isinstance(case["title"], str):
+        c.fail("title", "expected a string")
+    for sec, spec in SECTIONS.items():
+        case[sec] = c.table(data.get(sec, {}), spec, f"[{sec}]")
+    _check_geometry(c, case["geometry"])
+    _check_material(c, case["material"])
+    _check_analysis(c, case["analysis"], case["material"])
+    el = case["element"]
+    if len(el["order"]) != 3 or min(el["order"]) < 1:
+        c.fail(f"[element] order = {el['order']!r}", "expected three positive integers")
+    case["constraints"] = []
+    raw = data.get("constraints", [])
+    if not isinstance(raw, list):
+        c.fail("[[constraints]]", "expected an array of tables")
+    for i, item in enumerate(raw):
+        where = f"[[constraints]] #{i + 1}"
+        con = c.table(item, CONSTRAINT, where)
+        chosen = [k for k in ("edge", "nodes", "where") if con[k] is not None]
+        if len(chosen) != 1:
+            c.fail(where, "give exactly one node selection: edge, nodes or where")
+        if con["where"] is not None:
+            from .predicate import compile_predicate
+            try:
+                compile_predicate(con["where"])
+            except ValueError as exc:
+                c.fail(f"{where} where = {con['where']!r}", str(exc))
+        from ..constraints import coordinate_offsets
+        try:
+            coordinate_offsets(con["fix"])
+        except ValueError as exc:
+            c.fail(f"{where} fix = {con['fix']!r}", str(exc))
+        case["constraints"].append(con)
+    case["loads"] = []
+    raw = data.get("loads", [])
+    if not isinstance(raw, list):
+        c.fail("[[loads]]", "expected an array of tables")
+    for i, item in enumerate(raw):
+        where = f"[[loads]] #{i + 1}"
+        load = c.table(item, LOAD, where)
+        need = {"body": ["b"], "gravity": [], "pressure": ["q"], "edge": ["edge", "force"],
+                "point": ["force"], "end_moment": ["edge", "M", "axis"]}[load["type"]]
+        for key in need:
+            if load[key] is None:
+                c.fail(where, f"type = {load['type']!r} needs key {key!r}")
+        if load["type"] == "point" and (load["node"] is None) == (load["at"] is None):
+            c.fail(where, "type = 'point' needs exactly one of 'node' or 'at'")
+        if load["type"] == "gravity" and case["material"]["rho"] <= 0:
+            c.fail(where, "gravity needs [material] rho > 0")
+        case["loads"].append(load)
+    if case["analysis"]["type"] == "static" and not case["loads"] and not any(
+            con["value"] is not None for con in case["constraints"]):
+        c.fail("[[loads]]", "a static analysis needs at least one load or prescribed value")
+    return case
+
+
+def _check_geometry(c, g):
+    c.positive(g, "thickness", "[geometry]")
+    need = {"rectangle": ("lx", "ly", "nx", "ny"), "quad_mesh": ("nodes", "elements"), "gmsh": ("file",),
+            "cylindrical_panel": ("radius", "angle", "length", "nx", "ny")}[g["type"]]
+    for key in need:
+        if g[key] is None:
+            c.fail("[geometry]", f"type = {g['type']!r} needs key {key!r}")
+    for key in ("lx", "ly", "radius", "angle", "length"):
+        c.positive(g, key, "[geometry]")
+    for key in ("nx", "ny"):
+        if g[key] is not None and g[key] < 1:
+            c.fail(f"[geometry] {key} = {g[key]}", "the mesh needs at least one element in each direction "
+                   "(an empty mesh has nothing to solve)")
+    if g["type"] == "quad_mesh":
+        if not g["elements"]:
+            c.fail("[geometry] elements", "empty mesh: give at least one element")
+        if any(len(r) not in (2, 3) for r in g["nodes"]):
+            c.fail("[geometry] nodes", "each node needs 2 or 3 coordinates")
+        n = len(g["nodes"])
+        for i, row in enumerate(g["elements"]):
+            if len(row) != 4 or any(int(x) != x or not 0 <= x < n for x in row):
+                c.fail(f"[geometry] elements[{i}] = {row!r}", f"expected 4 node indices in 0..{n - 1}")
+
+
+def _check_material(c, m):
+    from ..materials import Material
+    try:
+        Material(m["E"], m["nu"], m["rho"], m["k_s"])
+    except ValueError as exc:
+        c.fail("[material]", str(exc))
+
+
+def _check_analysis(c, a, m):
+    if a["type"] == "static":
+        if a["steps"] < 1:
+            c.fail(f"[analysis] steps = {a['steps']}", "must be >= 1")
+    elif a["type"] == "modal":
+        if a["modes"] < 1:
+            c.fail(f"[analysis] modes = {a['modes']}", "must be >= 1")
+        if m["rho"] <= 0:
+            c.fail("[material] rho", "a modal analysis needs rho > 0")
+    else:
+        for key in ("t_end", "dt"):
+            if a[key] is None:
+                c.fail("[analysis]", f"type = 'dynamic' needs key {key!r}")
+        c.positive(a, "dt", "[analysis]")
+        c.positive(a, "t_end", "[analysis]", strict=False)
+        if not 0 <= a["rho_inf"] <= 1:
+            c.fail(f"[analysis] rho_inf = {a['rho_inf']}", "must lie in [0, 1]")
+        if a["rayleigh"] is not None and (len(a["rayleigh"]) != 2 or min(a["rayleigh"]) < 0):
+            c.fail(f"[analysis] rayleigh = {a['rayleigh']!r}", "expected two numbers >= 0 (alpha, beta)")
+        if m["rho"] <= 0:
+            c.fail("[material] rho", "a dynamic analysis needs rho > 0")
+
+
+def load_case(path):
+    """Read and validate a case file; CaseError names the file, the key and the expectation."""
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise CaseError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{path}: not valid TOML ({exc})") from None
+    case = validate(data, str(path))
+    case["_path"] = str(path)
+    return case
+
+
+def reference_markdown():
+    """The case-file reference, generated from this schema."""
+    lines = ["# Case-file reference", "",
+             "Generated from `ancf.case.schema`; `tests/test_docs.py` keeps this page equal to it.", "",
+             "A case file is TOML with the tables below; `[[constraints]]` and `[[loads]]` may repeat.", ""]
+
+    def table(title, spec):
+        lines.extend([f"## {title}", "", "| key | type | default | meaning |", "|---|---|---|---|"])
+        for key, kind, default, doc, choices in spec:
+            d = "required" if default is REQUIRED else ("" if default is None else f"`{default!r}`")
+            extra = ""
+            if choices == "registry":
+                extra = " (a registered element variant)"
+            elif choices:
+                extra = " (" + ", ".join(f"`{x}`" for x in choices) + ")"
+            lines.append(f"| `{key}` | {kind} | {d} | {doc}{extra} |")
+        lines.append("")
+
+    for sec, spec in SECTIONS.items():
+        table(f"[{sec}]", spec)
+    table("[[constraints]]", CONSTRAINT)
+    table("[[loads]]", LOAD)
+    return "\n".join(lines)
