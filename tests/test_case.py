@@ -1,0 +1,174 @@
+"""Case files: examples run, malformed files fail cleanly, VTK and plots carry the solution."""
+import glob
+import json
+import os
+import tomllib
+
+import numpy as np
+import pytest
+
+from ancf.case import load_case, run_case, validate
+from ancf.cli.main import main
+
+EXAMPLES = sorted(glob.glob(os.path.join(os.path.dirname(__file__), "..", "examples", "*.toml")))
+
+BASE = """
+[geometry]
+type = "rectangle"
+lx = 1.0
+ly = 0.5
+nx = 2
+ny = 1
+thickness = 0.01
+[material]
+E = 1e9
+nu = 0.3
+rho = 1000
+[[constraints]]
+edge = "x0"
+fix = "all"
+[[loads]]
+type = "point"
+node = 2
+force = [0, 0, -1]
+[analysis]
+type = "static"
+"""
+
+
+def small(case):
+    """Shrink an example so it runs in a second or two."""
+    g, a = case["geometry"], case["analysis"]
+    for key in ("nx", "ny"):
+        if g.get(key):
+            g[key] = min(g[key], 4)
+    if g["type"] == "rectangle" and "lx" in g and case.get("constraints") is not None:
+        pass
+    if a["type"] == "dynamic":
+        a["t_end"] = min(a["t_end"], 10 * a["dt"])
+    if a["type"] == "static":
+        a["steps"] = min(a["steps"], 4)
+    if a["type"] == "modal":
+        a["modes"] = min(a["modes"], 6)
+    return case
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[os.path.basename(p) for p in EXAMPLES])
+def test_every_example_case_runs(path, tmp_path):
+    case = small(load_case(path))
+    summary = run_case(case, str(tmp_path))
+    saved = json.loads((tmp_path / "result.json").read_text())
+    assert saved["analysis"] == case["analysis"]["type"] == summary["analysis"]
+    assert any(p.suffix in (".vtu",) for p in tmp_path.rglob("*.vtu"))
+
+
+MALFORMED = {
+    "missing section": ("[material]", "[unused_material]", "unknown section"),
+    "missing key": ("thickness = 0.01", "", "missing key 'thickness'"),
+    "wrong type": ("nx = 2", 'nx = "two"', "expected integer"),
+    "unknown element": ("[material]", '[element]\nname = "Q9"\n[material]', "expected one of"),
+    "nu = 0.5": ("nu = 0.3", "nu = 0.5", "nu = 0.5"),
+    "negative thickness": ("thickness = 0.01", "thickness = -0.01", "thickness = -0.01"),
+    "negative E": ("E = 1e9", "E = -1e9", "E = -1000000000.0"),
+    "contradicting constraints": ('[[loads]]', '[[constraints]]\nnodes = [0]\nfix = "r3"\nvalue = 0.5\n[[loads]]',
+                                  "fixed twice"),
+    "load on a missing node": ("node = 2", "node = 999", "does not exist"),
+    "constraint on a missing node": ('edge = "x0"', "nodes = [1000]", "do not exist"),
+    "empty mesh (nx = 0)": ("nx = 2", "nx = 0", "at least one element"),
+    "empty quad mesh": ('type = "rectangle"', 'type = "quad_mesh"\nnodes = []\nelements = []', "empty mesh"),
+    "unknown key": ("E = 1e9", "E = 1e9\nyoung = 2", "unknown key 'young'"),
+    "invalid TOML": ("[analysis]", "[analysis", "not valid TOML"),
+    "unknown analysis": ('type = "static"', 'type = "buckling"', "expected one of static"),
+    "dynamic without dt": ('type = "static"', 'type = "dynamic"\nt_end = 1.0', "needs key 'dt'"),
+    "negative dt": ('type = "static"', 'type = "dynamic"\nt_end = 1.0\ndt = -0.1', "dt = -0.1"),
+    "modal without density": ([("rho = 1000", "rho = 0"), ('type = "static"', 'type = "modal"')], None,
+                              "needs rho > 0"),
+    "two node selections": ('edge = "x0"', 'edge = "x0"\nnodes = [0]', "exactly one node selection"),
+    "unsafe predicate": ('edge = "x0"', "where = \"__import__('os').system('true')\"", "may be called"),
+    "unknown coordinate": ('fix = "all"', 'fix = ["w"]', "coordinate name 'w'"),
+    "unconstrained static": ('[[constraints]]\nedge = "x0"\nfix = "all"', "", "free rigid-body"),
+    "gravity without density": ("rho = 1000", "rho = 0.0\n[[loads]]\ntype = \"gravity\"", "rho > 0"),
+    "missing mesh file": ('type = "rectangle"', 'type = "gmsh"\nfile = "nowhere.msh"', "cannot read"),
+}
+
+
+@pytest.mark.parametrize("name", MALFORMED)
+def test_malformed_case_fails_with_one_clear_error_and_no_output(name, tmp_path, capsys):
+    old, new, message = MALFORMED[name]
+    text = BASE
+    for a, b in (old if isinstance(old, list) else [(old, new)]):
+        assert a in text
+        text = text.replace(a, b, 1)
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and str(path) in err
+    assert err.count("error:") == 1
+    assert not out.exists() or not any(out.iterdir())
+
+
+def test_failed_run_keeps_earlier_results(tmp_path, capsys):
+    good = tmp_path / "good.toml"
+    good.write_text(BASE)
+    out = tmp_path / "out"
+    assert main(["run", str(good), "--out", str(out), "--quiet"]) == 0
+    before = (out / "result.json").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(BASE.replace("nu = 0.3", "nu = 0.7"))
+    assert main(["run", str(bad), "--out", str(out), "--quiet"]) == 2
+    assert (out / "result.json").read_text() == before
+
+
+def test_vtu_point_data_matches_the_solution(tmp_path):
+    import meshio
+
+    import ancf
+    from ancf import postprocess as pp
+    from ancf.case.build import build_model
+    case = validate(tomllib.loads(BASE))
+    run_case(case, str(tmp_path))
+    vtu = meshio.read(tmp_path / "result.vtu")
+    model, _ = build_model(case)
+    e = model.solve_static().e
+    # point 0 is element 0 at (xi, eta, zeta) = (-1, -1, -1); the last is the last element's (1, 1, 1)
+    for idx, (el, xi, eta, zeta) in ((0, (0, -1, -1, -1)), (-1, (model.mesh.n_elements - 1, 1, 1, 1))):
+        ref = pp.evaluate(model, e, el, xi, eta, zeta)
+        np.testing.assert_allclose(vtu.point_data["displacement"][idx], ref["displacement"][0], atol=1e-12)
+        np.testing.assert_allclose(vtu.point_data["pk2_stress"][idx], ref["stress"][0],
+                                   atol=1e-9 * np.abs(ref["stress"]).max())
+        np.testing.assert_allclose(vtu.points[idx], ref["position"][0], atol=1e-12)
+    assert isinstance(model, ancf.Model)
+
+
+def test_every_plot_kind_renders_a_non_empty_png(tmp_path):
+    from ancf import plot
+    from ancf.studies import examples, figure2
+    modal = figure2.run(k=8)
+    plot.mode_panel(modal, [6, 7], tmp_path / "modes.png")
+    plot.convergence([{"element": "P48", "h_over_l": 0.01, "mesh": n, "normalized": 1 + 1 / n} for n in (1, 2, 4)],
+                     tmp_path / "conv.png")
+    model, corner = examples.pendulum_model(mesh=1)
+    hist = model.integrate(0.01, 2e-3)
+    plot.energies(hist, tmp_path / "energy.png")
+    plot.trajectory(hist.positions(corner), tmp_path / "traj.png")
+    plot.load_displacement([{"mesh": f, "u": f * 0.1, "element": "node 3"} for f in (0.5, 1.0)], tmp_path / "ld.png")
+    for name in ("modes", "conv", "energy", "traj", "ld"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 5000
+
+
+def test_bottom_stress_at_the_centre_matches_the_navier_series():
+    """P48ps, Table 1 plate, 32 x 32: S_xx at the bottom centre = 6 M_x / H^2 within 2 %."""
+    from ancf import postprocess as pp
+    from ancf.studies import table1
+    nu, q, H = 0.3, 5.0, 0.01
+    m = np.arange(1, 400, 2)[:, None]
+    n = np.arange(1, 400, 2)[None, :]
+    Mx = np.sum(16 * q / (np.pi**4 * m * n) * (m**2 + nu * n**2) / (m**2 + n**2) ** 2
+                * np.sin(m * np.pi / 2) * np.sin(n * np.pi / 2))
+    model = table1.build_model("P48ps", nu, 32)
+    e = model.solve_static(linear=True).e
+    el, xi, eta, zeta = pp.locate(model, (0.0, 0.0, -H / 2))
+    S = pp.evaluate(model, e, el, xi, eta, zeta)["stress"][0]
+    assert S[0] == pytest.approx(6 * Mx / H**2, rel=0.02)
