@@ -88,9 +88,10 @@ def test_reproduce_quick_writes_a_report_with_every_table1_row(tmp_path):
     assert main(["reproduce", "--quick", "--quiet", "--out", str(tmp_path)]) == 0
     report = (tmp_path / "report.md").read_text()
     rows = json.loads((tmp_path / "table1.json").read_text())["rows"]
-    assert len(rows) == len(table1.COLUMNS) * 5  # 2x2 .. 32x32
+    assert len(rows) == len(table1.COLUMNS + table1.COLUMNS_BEYOND) * 5  # 2x2 .. 32x32
     for r in rows:
-        assert f"| {r['mesh']}x{r['mesh']} | {r['paper']} |" in report
+        if r["paper"] is not None:
+            assert f"| {r['mesh']}x{r['mesh']} | {r['paper']} |" in report
     assert (tmp_path / "figure2.png").stat().st_size > 10_000
     assert (tmp_path / "figure3.png").stat().st_size > 10_000
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no staging left behind

@@ -10,7 +10,7 @@ def _cmd_table1(args):
     from ..studies import table1
     from .progress import Progress
 
-    columns = table1.COLUMNS
+    columns = table1.COLUMNS + table1.COLUMNS_BEYOND
     n_rows = len(columns) * sum(1 for n in table1.MESHES if n <= args.max_mesh)
     with Progress(n_rows, "Table 1", enabled=not args.quiet) as bar:
         rows = table1.run(max_mesh=args.max_mesh, linear=not args.nonlinear,

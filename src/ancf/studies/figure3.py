@@ -13,7 +13,7 @@ LAMBDA_1 = 13.468
 L = 1.0
 E_YOUNG, NU, RHO = 210e9, 0.3, 7850.0
 MESHES = (1, 2, 4, 8, 16, 32)
-ELEMENTS = ("P48", "P48lsa")
+ELEMENTS = ("P48", "P48lsa", "P48ans", "P48ans-eas")
 H_OVER_L = (0.01, 0.001)
 
 

@@ -53,7 +53,7 @@ def run(out="out", quick=False, progress=None):
 
 def steps(quick=False):
     caps = QUICK if quick else FULL
-    n1 = len(table1.COLUMNS) * sum(1 for n in table1.MESHES if n <= caps["table1"])
+    n1 = len(table1.COLUMNS + table1.COLUMNS_BEYOND) * sum(1 for n in table1.MESHES if n <= caps["table1"])
     n3 = len(figure3.ELEMENTS) * len(figure3.H_OVER_L) * sum(1 for n in figure3.MESHES if n <= caps["figure3"])
     return n1 + 2 + n3 + 1
 
@@ -94,6 +94,9 @@ def _report(t1, f2, f3, caps, quick, seconds):
         "thickness), not in-plane shear as the paper suggests.",
         "- The converged value 1.009 (not 1.000) comes from the soft simple support (fibre r_z free); "
         "fixing the tangential fibre tilt (hard support) converges to 1.000.",
+        "- Beyond the paper: P48ans (assumed transverse shear, no shear locking) and P48ans-eas (plus an "
+        "enhanced thickness strain, no Poisson thickness locking) are listed without paper values; "
+        "P48ans-eas at nu = 0.3 converges to the Reissner-Mindlin deflection in the correct normalisation.",
         "",
         "## Figure 2: eigenmodes of one free element (1 x 1 x 0.01 m, nu = 0.3, rho = 7850 kg/m^3)",
         "",
@@ -118,8 +121,11 @@ def _report(t1, f2, f3, caps, quick, seconds):
         "",
         figure3.format_table(f3),
         "",
-        "P48 converges slowly and more slowly for the thinner plate (shear locking); the paper's P48lsa curves "
-        "follow with that element.",
+        "P48 converges slowly and more slowly for the thinner plate (shear locking). P48lsa is not built yet "
+        "(its defining article is not available and no reading reproduces the printed column so far). "
+        "P48ans (assumed covariant transverse shear tied at the nodes and edge midpoints) converges "
+        "independently of H/L; P48ans-eas adds an enhanced linear-in-thickness E_zz and removes the Poisson "
+        "thickness locking, so it converges to the Kirchhoff value itself.",
         "",
     ]
     return "\n".join(lines)

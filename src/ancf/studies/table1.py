@@ -30,6 +30,8 @@ PAPER = {
     ("P48ps", 0.3): {2: 0.02411, 4: 0.3428, 8: 0.8304, 16: 0.9030, 32: 0.9110, 64: 0.9137, 128: 0.9157},
 }
 COLUMNS = list(PAPER)
+#: our columns beyond the paper: the assumed-shear element and its thickness-locking-free form
+COLUMNS_BEYOND = [("P48ans", 0.0), ("P48ans-eas", 0.3)]
 MESHES = (2, 4, 8, 16, 32, 64, 128)
 
 
@@ -80,7 +82,7 @@ def run(max_mesh=128, columns=None, linear=True, progress=None, available=None):
     from ..elements import element_names
     available = set(element_names() if available is None else available)
     rows = []
-    for element, nu in columns or COLUMNS:
+    for element, nu in columns or (COLUMNS + COLUMNS_BEYOND):
         for n in MESHES:
             if n > max_mesh:
                 continue
@@ -89,7 +91,7 @@ def run(max_mesh=128, columns=None, linear=True, progress=None, available=None):
             else:
                 row = {"element": element, "nu": float(nu), "mesh": n, "w_center": None,
                        "normalized_paper": None, "normalized_correct": None,
-                       "paper": PAPER[(element, nu)].get(n), "dofs": None, "seconds": None}
+                       "paper": PAPER.get((element, nu), {}).get(n), "dofs": None, "seconds": None}
             rows.append(row)
             if progress is not None:
                 progress(row)
@@ -102,10 +104,11 @@ def format_table(rows):
     lines = [head, "|" + "---|" * 8]
     for r in rows:
         col = f"{r['element']} (nu = {r['nu']:g})"
+        paper = "-" if r["paper"] is None else r["paper"]
         if r["w_center"] is None:
-            lines.append(f"| {col} | {r['mesh']}x{r['mesh']} | {r['paper']} | n/a | | n/a | | |")
+            lines.append(f"| {col} | {r['mesh']}x{r['mesh']} | {paper} | n/a | | n/a | | |")
             continue
         diff = f"{100 * (r['normalized_paper'] / r['paper'] - 1):+.2f} %" if r["paper"] else ""
-        lines.append(f"| {col} | {r['mesh']}x{r['mesh']} | {r['paper']} | {r['normalized_paper']:.4f} | {diff} "
+        lines.append(f"| {col} | {r['mesh']}x{r['mesh']} | {paper} | {r['normalized_paper']:.4f} | {diff} "
                      f"| {r['normalized_correct']:.4f} | {r['dofs']} | {r['seconds']:.2f} |")
     return "\n".join(lines)

@@ -1,0 +1,184 @@
+"""Assumed transverse shear (ANS) and enhanced assumed thickness strain (EAS) variants.
+
+``P48ans``: P48 with the covariant transverse shear strains E_xi-zeta, E_eta-zeta replaced by
+an assumed field: along each edge direction the exact covariant shear is tied at the two nodes
+and the edge midpoint (quadratic along the edge), and interpolated linearly across, e.g.
+E_xz(xi, eta) = sum_i sum_j L_i(xi) (1 -+ eta)/2 E_xz(xi_i, -+1). The tying uses the same Green
+strain as P48 (large deformation), and the covariant components are transformed to the local
+frame at each quadrature point, as MITC elements do. It is free of shear locking (the deflection
+of a thin plate does not depend on H/L) and has no spurious zero-energy modes.
+
+``P48ans-eas``: P48ans plus an enhanced thickness strain E_zz + zeta (a1 + a2 xi + a3 eta +
+a4 xi eta) whose four internal parameters are condensed exactly per element (Buechter, Ramm &
+Roehl 1994): with St. Venant-Kirchhoff the energy is quadratic in them, so they are eliminated
+in closed form for every configuration and the element stays a pure function F_e(e). The
+linear-in-thickness E_zz removes Poisson thickness locking while keeping full 3D elasticity.
+"""
+import numpy as np
+
+from .. import kinematics as kin
+from ..basis import Tables
+from ..materials import svk_3d
+from .base import ElementVariant
+
+_TIE_ALONG = (-1.0, 0.0, 1.0)  # nodes and edge midpoint along the edge direction
+_TIE_ACROSS = (-1.0, 1.0)  # the two edges
+
+
+def _lagrange(nodes, x):
+    L = np.ones(np.shape(x) + (len(nodes),))
+    for i, a in enumerate(nodes):
+        for j, b in enumerate(nodes):
+            if i != j:
+                L[..., i] *= (x - b) / (a - b)
+    return L
+
+
+class _TyingData:
+    """Tying points per thickness level and interpolation weights to the quadrature points."""
+
+    def __init__(self, mesh, tables):
+        pts = tables.points
+        levels = np.unique(np.round(pts[:, 2], 14))
+        tie, owner = [], []
+        for comp in (0, 1):  # 0: E_xi-zeta (along xi), 1: E_eta-zeta (along eta)
+            for z in levels:
+                for c in _TIE_ACROSS:
+                    for a in _TIE_ALONG:
+                        p = (a, c, z) if comp == 0 else (c, a, z)
+                        tie.append(p)
+                        owner.append(comp)
+        self.points = np.array(tie)
+        self.comp = np.array(owner)
+        self.tables = Tables(mesh, points=self.points)
+        nq, nt = len(pts), len(tie)
+        N = np.zeros((2, nq, nt))
+        for t, (p, comp) in enumerate(zip(self.points, self.comp)):
+            along, across = (pts[:, 0], pts[:, 1]) if comp == 0 else (pts[:, 1], pts[:, 0])
+            ta, tc = (p[0], p[1]) if comp == 0 else (p[1], p[0])
+            same_level = np.isclose(pts[:, 2], p[2])
+            wa = _lagrange(_TIE_ALONG, along)[:, _TIE_ALONG.index(ta)]
+            wc = 0.5 * (1 + tc * across)
+            N[comp, :, t] = wa * wc * same_level
+        self.N = N  # (2, q, t)
+        # T = (d rbar/d xi)^-1 R maps local Cartesian to covariant components: E_loc = T^T E_cov T
+        self.T = np.linalg.inv(tables.J0) @ tables.R
+
+
+def _covariant(dS, J0, u_el):
+    """Covariant Green strain (e, p, 3, 3) from parametric derivatives, without cancellation,
+    and the current base vectors g (e, p, 3 c, 3 a)."""
+    h = np.einsum("ekc,epka->epca", u_el, dS)
+    A = np.einsum("epca,epcb->epab", J0, h)
+    return 0.5 * (A + np.swapaxes(A, -1, -2) + np.einsum("epca,epcb->epab", h, h)), J0 + h
+
+
+def _covariant_variation(dS, g):
+    """d E_ab / d e_{k,c} = (dS_ka g_cb + dS_kb g_ca)/2. Shape: (e, p, 3, 3, 16, 3)."""
+    X = np.einsum("epka,epcb->epabkc", dS, g)
+    return 0.5 * (X + np.swapaxes(X, 2, 3))
+
+
+class P48ans(ElementVariant):
+    name = "P48ans"
+    description = "P48 with assumed covariant transverse shear (edge tying at nodes and midpoints)"
+
+    def constitutive(self, material):
+        return svk_3d(material)
+
+    def prepare(self, mesh, tables):
+        return _TyingData(mesh, tables)
+
+    def strain(self, tables, e_el, data=None):
+        d = data
+        u = e_el - tables.e0_el
+        Ecov, g = _covariant(tables.dS, tables.J0, u)
+        dE = _covariant_variation(tables.dS, g)  # (e, q, 3, 3, 16, 3)
+        tt = d.tables
+        Et, gt = _covariant(tt.dS, tt.J0, u)
+        dEt = _covariant_variation(tt.dS, gt)
+        for comp in (0, 1):
+            N = d.N[comp]  # (q, t)
+            val = np.einsum("qt,et->eq", N, Et[:, :, comp, 2])
+            var = np.einsum("qt,etkc->eqkc", N, dEt[:, :, comp, 2])
+            Ecov[:, :, comp, 2] = Ecov[:, :, 2, comp] = val
+            dE[:, :, comp, 2] = dE[:, :, 2, comp] = var
+        T = d.T
+        Eloc = np.einsum("eqai,eqab,eqbj->eqij", T, Ecov, T)
+        dEloc = np.einsum("eqai,eqabkc,eqbj->eqijkc", T, dE, T, optimize=True)
+        E = np.stack([Eloc[..., i, j] * (1.0 if i == j else 2.0) for i, j in kin.VOIGT], axis=-1)
+        dV = np.stack([dEloc[:, :, i, j] * (1.0 if i == j else 2.0) for i, j in kin.VOIGT], axis=2)
+        return E, dV, None
+
+    def geometric(self, tables, e_el, aux, S_w, data=None):
+        d = data
+        S_loc = kin.voigt_to_tensor(S_w)  # (e, q, 3, 3) weighted
+        S_cov = np.einsum("eqai,eqij,eqbj->eqab", d.T, S_loc, d.T)  # contravariant
+        # untied components at the quadrature points
+        S_q = S_cov.copy()
+        tied = np.zeros_like(S_cov[..., 0, 0])
+        K = np.zeros((S_w.shape[0], 16, 16))
+        for comp in (0, 1):
+            Wt = np.einsum("qt,eq->et", d.N[comp], 2.0 * S_cov[:, :, comp, 2])  # both (a, z) and (z, a)
+            S_q[:, :, comp, 2] = S_q[:, :, 2, comp] = 0.0
+            dSt = d.tables.dS  # (e, t, 16, 3)
+            K += 0.5 * np.einsum("et,etk,etm->ekm", Wt, dSt[..., comp], dSt[..., 2])
+            K += 0.5 * np.einsum("et,etk,etm->ekm", Wt, dSt[..., 2], dSt[..., comp])
+        del tied
+        K += np.einsum("eqka,eqab,eqmb->ekm", tables.dS, S_q, tables.dS, optimize=True)
+        return K
+
+
+class P48ansEAS(P48ans):
+    name = "P48ans-eas"
+    description = "P48ans + enhanced linear-in-thickness E_zz (4 condensed parameters): no shear or thickness locking"
+
+    def _G(self, tables):
+        p = tables.points
+        return p[:, 2, None] * np.stack([np.ones(len(p)), p[:, 0], p[:, 1], p[:, 0] * p[:, 1]], axis=1)  # (q, 4)
+
+    def _condensed(self, tables, e_el, D, data):
+        E, dE, aux = self.strain(tables, e_el, data)
+        G = self._G(tables)  # enhanced E_zz = E_zz + G alpha
+        dV = tables.dV
+        Dzz = D[2, 2]
+        Kaa = Dzz * np.einsum("qa,qb,eq->eab", G, G, dV)
+        DE = E @ D  # (e, q, 6)
+        fa = np.einsum("qa,eq,eq->ea", G, DE[..., 2], dV)
+        alpha = -np.linalg.solve(Kaa, fa[..., None])[..., 0]
+        Eenh = E.copy()
+        Eenh[..., 2] += np.einsum("qa,ea->eq", G, alpha)
+        return E, dE, aux, G, Kaa, Eenh
+
+    def response(self, tables, e_el, D, tangent=True, data=None):
+        E, dE, aux, G, Kaa, Eenh = self._condensed(tables, e_el, D, data)
+        dV = tables.dV
+        S = Eenh @ D
+        S_w = S * dV[..., None]
+        ne, nq = E.shape[:2]
+        A = dE.reshape(ne, nq * 6, 48)
+        f = (S_w.reshape(ne, 1, nq * 6) @ A).reshape(ne, 16, 3)
+        W = 0.5 * np.einsum("eqI,eqI->e", Eenh, S_w)
+        if not tangent:
+            return f, None, W
+        CA = np.tensordot(dE.reshape(ne, nq, 6, 48) * dV[..., None, None], D, axes=([2], [1]))
+        At = np.ascontiguousarray(A.transpose(0, 2, 1))
+        K = At @ np.ascontiguousarray(CA.transpose(0, 1, 3, 2)).reshape(ne, nq * 6, 48)
+        # static condensation of the enhanced parameters: K - K_ea K_aa^-1 K_ae
+        Kea = np.einsum("eqm,qa,eq->ema", CA[..., 2].reshape(ne, nq, 48) if False else
+                        np.einsum("eqIm,I->eqm", dE.reshape(ne, nq, 6, 48), D[:, 2]), G, dV)
+        K -= Kea @ np.linalg.solve(Kaa, np.swapaxes(Kea, 1, 2))
+        Kg = self.geometric(tables, e_el, aux, S_w, data)
+        K4 = K.reshape(ne, 16, 3, 16, 3)
+        for c in range(3):
+            K4[:, :, c, :, c] += Kg
+        return f, K, W
+
+    def stresses(self, tables, e_el, D, data=None):
+        _, _, _, _, _, Eenh = self._condensed(tables, e_el, D, data)
+        return Eenh, Eenh @ D
+
+    def algorithmic_forces(self, tables, ea_el, eb_el, D, data=None):
+        # midpoint force (energy-consistent only to second order for the condensed element)
+        e_mid = 0.5 * (ea_el + eb_el)
+        return self.response(tables, e_mid, D, tangent=False, data=data)[0]
