@@ -119,11 +119,12 @@ def test_stiff_pendulum_follows_the_rigid_spherical_pendulum():
 
 
 def test_explicit_and_implicit_pendulum_agree():
-    model, corner = examples.pendulum_model(mesh=1, E=1e7)
+    """The plate pendulum (E = 1e5 Pa) up to t = 1 s: central difference at 0.8 of the stable
+    step and the trapezoidal rule at dt = 1 ms put the free corner within 1 % of the plate size."""
+    model, corner = examples.pendulum_model(mesh=1)
     dt_c = stable_step(model)
-    t_end = 0.2
-    imp = model.integrate(t_end, 5e-4, method="generalized-alpha").positions(corner)[-1]
-    exp = model.integrate(t_end, 0.8 * dt_c, method="central-difference", output_every=10**9).positions(corner)[-1]
+    imp = model.integrate(1.0, 1e-3, method="generalized-alpha").positions(corner)[-1]
+    exp = model.integrate(1.0, 0.8 * dt_c, method="central-difference", output_every=10**9).positions(corner)[-1]
     assert np.linalg.norm(imp - exp) < 0.01 * 0.6
 
 
