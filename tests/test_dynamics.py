@@ -211,3 +211,40 @@ def test_modified_and_full_newton_give_the_same_motion():
     a = model.integrate(0.05, 2e-3, newton="full").positions(corner)[-1]
     b = model.integrate(0.05, 2e-3, newton="modified").positions(corner)[-1]
     np.testing.assert_allclose(a, b, atol=1e-7)
+
+
+def test_time_dependent_load_work_closes_the_energy_balance():
+    """A tip force F(t) (callable, and the same as a table) on a cantilever: kinetic + strain =
+    work of the load, and the table gives the same motion as the callable."""
+    mesh = ancf.rectangle(1.0, 0.1, 4, 1, 0.02)
+    model = ancf.Model(mesh, ancf.Material(2e8, 0.0, 1000.0))
+    model.fix(mesh.edge("x0"), "all")
+    dofs = 12 * mesh.edge("x1") + 2
+
+    def load(t):
+        F = np.zeros(model.n_dof)
+        F[dofs] = -0.5 * min(t / 0.05, 1.0)
+        return F
+    hist = model.integrate(0.2, 1e-3, loads=load)
+    en = hist.energy
+    balance = en["kinetic"] + en["strain"] - en["external_work"]
+    assert en["external_work"][-1] > 0
+    assert np.abs(balance).max() < 1e-3 * en["external_work"].max()
+    times = np.array([0.0, 0.05, 1.0])
+    table = (times, np.array([load(t) for t in times]))
+    tab = model.integrate(0.2, 1e-3, loads=table)
+    np.testing.assert_allclose(tab.e[-1], hist.e[-1], atol=1e-12)
+
+
+def test_prescribed_support_motion_carries_a_stiff_plate_along():
+    """A clamped edge driven slowly in x, r1(t) = x0 + A sin(w t): a stiff plate follows rigidly."""
+    mesh = ancf.rectangle(0.5, 0.1, 2, 1, 0.02)
+    model = ancf.Model(mesh, ancf.Material(2e11, 0.0, 1000.0))
+    clamp = mesh.edge("x0")
+    model.fix(clamp, ["r2", "r3", "rx", "ry", "rz"])
+    A, w = 0.01, 2 * np.pi
+    prescribed = {12 * n: (lambda t, x0=mesh.nodes[n, 0]: x0 + A * np.sin(w * t)) for n in clamp}
+    hist = model.integrate(0.25, 2.5e-3, prescribed=prescribed)
+    tip = mesh.edge("x1")[0]
+    np.testing.assert_allclose(hist.positions(tip)[-1, 0] - 0.5, A * np.sin(w * 0.25), rtol=1e-3)
+    np.testing.assert_allclose(hist.positions(clamp[0])[:, 0], A * np.sin(w * hist.t), atol=1e-12)
