@@ -74,9 +74,28 @@ class PardisoFactorization(Factorization):
                               "in PARDISO's LDL^T factorisation")
 
     def solve(self, b):
-        b = np.asarray(b, dtype=float)
-        x = self._solver.solve(self._A, b)
-        return x
+        """Forward/back substitution with the stored factors (PARDISO phase 33), without
+        re-checking or re-converting the matrix on every call."""
+        import ctypes
+        b = np.asfortranarray(np.asarray(b, dtype=float))
+        x = np.zeros_like(b)
+        s = self._solver
+        if not hasattr(self, "_ia"):
+            self._ia = self._A.indptr.astype(np.int32) + 1
+            self._ja = self._A.indices.astype(np.int32) + 1
+        err = ctypes.c_int32(0)
+        i32 = ctypes.POINTER(ctypes.c_int32)
+        f64 = ctypes.POINTER(ctypes.c_double)
+        s._mkl_pardiso(s.pt.ctypes.data_as(ctypes.POINTER(s._pt_type[0])), ctypes.byref(ctypes.c_int32(1)),
+                       ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(s.mtype)),
+                       ctypes.byref(ctypes.c_int32(33)), ctypes.byref(ctypes.c_int32(self._A.shape[0])),
+                       self._A.data.ctypes.data_as(f64), self._ia.ctypes.data_as(i32), self._ja.ctypes.data_as(i32),
+                       s.perm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(1 if b.ndim == 1 else b.shape[1])),
+                       s.iparm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(0)), b.ctypes.data_as(f64),
+                       x.ctypes.data_as(f64), ctypes.byref(err))
+        if err.value != 0:
+            raise SolverError(f"PARDISO solve failed (error {err.value})")
+        return np.ascontiguousarray(x)
 
     def free(self):
         solver, self._solver = getattr(self, "_solver", None), None

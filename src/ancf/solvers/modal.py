@@ -55,10 +55,9 @@ def solve_modes(model, k=10, e=None, sigma=None, backend=None, tol=0.0):
         # rigid-body modes: the strain energy of the linearised strains, free of the round-off
         # (eps |K|) that the quadratic form phi^T K phi carries
         from ..postprocess import modal_strain_energy
-        full = np.zeros(model.n_dof)
-        for i in range(n_rigid):
-            full[free] = V[:, i]
-            lam[i] = 2.0 * modal_strain_energy(model, full)
+        full = np.zeros((model.n_dof, n_rigid))
+        full[free] = V[:, :n_rigid]
+        lam[:n_rigid] = 2.0 * modal_strain_energy(model, full)
     shapes = np.zeros((model.n_dof, len(lam)))
     shapes[free] = V
     return ModalResult(model, lam, shapes, n_rigid, e, time.perf_counter() - t0)
@@ -72,6 +71,8 @@ def _shift_invert(K, M, n_want, sigma, backend, tol):
     A = (K - sigma * M).tocsr()
     A.sort_indices()
     lu = factorize(A, backend)
+    M = M.copy()
+    M.eliminate_zeros()  # the assembled 12 x 12 node blocks of M are two-thirds zeros
     op = spla.LinearOperator(A.shape, matvec=lu.solve, dtype=float)
     ncv = min(K.shape[0], max(2 * n_want + 1, n_want + 20))
     try:
