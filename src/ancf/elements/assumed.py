@@ -116,7 +116,6 @@ class P48ans(ElementVariant):
         S_cov = np.einsum("eqai,eqij,eqbj->eqab", d.T, S_loc, d.T)  # contravariant
         # untied components at the quadrature points
         S_q = S_cov.copy()
-        tied = np.zeros_like(S_cov[..., 0, 0])
         K = np.zeros((S_w.shape[0], 16, 16))
         for comp in (0, 1):
             Wt = np.einsum("qt,eq->et", d.N[comp], 2.0 * S_cov[:, :, comp, 2])  # both (a, z) and (z, a)
@@ -124,7 +123,6 @@ class P48ans(ElementVariant):
             dSt = d.tables.dS  # (e, t, 16, 3)
             K += 0.5 * np.einsum("et,etk,etm->ekm", Wt, dSt[..., comp], dSt[..., 2])
             K += 0.5 * np.einsum("et,etk,etm->ekm", Wt, dSt[..., 2], dSt[..., comp])
-        del tied
         K += np.einsum("eqka,eqab,eqmb->ekm", tables.dS, S_q, tables.dS, optimize=True)
         return K
 
@@ -152,26 +150,14 @@ class P48ansEAS(P48ans):
 
     def response(self, tables, e_el, D, tangent=True, data=None):
         E, dE, aux, G, Kaa, Eenh = self._condensed(tables, e_el, D, data)
-        dV = tables.dV
-        S = Eenh @ D
-        S_w = S * dV[..., None]
-        ne, nq = E.shape[:2]
-        A = dE.reshape(ne, nq * 6, 48)
-        f = (S_w.reshape(ne, 1, nq * 6) @ A).reshape(ne, 16, 3)
-        W = 0.5 * np.einsum("eqI,eqI->e", Eenh, S_w)
-        if not tangent:
-            return f, None, W
-        CA = np.tensordot(dE.reshape(ne, nq, 6, 48) * dV[..., None, None], D, axes=([2], [1]))
-        At = np.ascontiguousarray(A.transpose(0, 2, 1))
-        K = At @ np.ascontiguousarray(CA.transpose(0, 1, 3, 2)).reshape(ne, nq * 6, 48)
-        # static condensation of the enhanced parameters: K - K_ea K_aa^-1 K_ae
-        Kea = np.einsum("eqm,qa,eq->ema", CA[..., 2].reshape(ne, nq, 48) if False else
-                        np.einsum("eqIm,I->eqm", dE.reshape(ne, nq, 6, 48), D[:, 2]), G, dV)
-        K -= Kea @ np.linalg.solve(Kaa, np.swapaxes(Kea, 1, 2))
-        Kg = self.geometric(tables, e_el, aux, S_w, data)
-        K4 = K.reshape(ne, 16, 3, 16, 3)
-        for c in range(3):
-            K4[:, :, c, :, c] += Kg
+        # forces and tangent with the enhanced stress D (E + G alpha); dE/de is unchanged
+        f, K, W = self.integrate(tables, e_el, Eenh, dE, aux, D, tangent, data)
+        if tangent:
+            # static condensation of the enhanced parameters: K - K_ea K_aa^-1 K_ae
+            ne, nq = E.shape[:2]
+            DdE = np.einsum("eqIm,I->eqm", dE.reshape(ne, nq, 6, 48), D[:, 2])
+            Kea = np.einsum("eqm,qa,eq->ema", DdE, G, tables.dV)
+            K -= Kea @ np.linalg.solve(Kaa, np.swapaxes(Kea, 1, 2))
         return f, K, W
 
     def stresses(self, tables, e_el, D, data=None):

@@ -77,6 +77,11 @@ class ElementVariant:
     def response_numpy(self, tables, e_el, D, tangent=True, data=None):
         """The NumPy reference kernel of :meth:`response` (any variant)."""
         E, dE, aux = self.strain(tables, e_el, data)
+        return self.integrate(tables, e_el, E, dE, aux, D, tangent, data)
+
+    def integrate(self, tables, e_el, E, dE, aux, D, tangent=True, data=None):
+        """F_e, tangent and energy from the strains E (e, q, 6) and their variations dE
+        (e, q, 6, 16, 3) at the quadrature points: the quadrature sums of Eq. 20-21."""
         S, C = self.stress(E, D)
         dV = tables.dV
         S_w = S * dV[..., None]
