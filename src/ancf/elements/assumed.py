@@ -65,18 +65,20 @@ class _TyingData:
         self.T = np.linalg.inv(tables.J0) @ tables.R
 
 
-def _covariant(dS, J0, u_el):
-    """Covariant Green strain (e, p, 3, 3) from parametric derivatives, without cancellation,
-    and the current base vectors g (e, p, 3 c, 3 a)."""
-    h = np.einsum("ekc,epka->epca", u_el, dS)
-    A = np.einsum("epca,epcb->epab", J0, h)
-    return 0.5 * (A + np.swapaxes(A, -1, -2) + np.einsum("epca,epcb->epab", h, h)), J0 + h
+def _shear_cov(dS, J0, u_el):
+    """Covariant transverse shears E_a-zeta (a = xi, eta) without cancellation, their variations
+    and the parametric derivatives involved.
 
-
-def _covariant_variation(dS, g):
-    """d E_ab / d e_{k,c} = (dS_ka g_cb + dS_kb g_ca)/2. Shape: (e, p, 3, 3, 16, 3)."""
-    X = np.einsum("epka,epcb->epabkc", dS, g)
-    return 0.5 * (X + np.swapaxes(X, 2, 3))
+    Shape: values (e, p, 2), variations (e, p, 2, 16, 3)."""
+    h = np.einsum("ekc,epka->epca", u_el, dS)  # displacement part of g_a
+    g = J0 + h
+    val = np.empty(h.shape[:2] + (2,))
+    var = np.empty(h.shape[:2] + (2,) + u_el.shape[1:])
+    for a in (0, 1):
+        val[..., a] = 0.5 * (np.einsum("epc,epc->ep", J0[..., a], h[..., 2]) + np.einsum("epc,epc->ep", h[..., a], J0[..., 2])
+                             + np.einsum("epc,epc->ep", h[..., a], h[..., 2]))
+        var[:, :, a] = 0.5 * (dS[:, :, :, a, None] * g[:, :, None, :, 2] + dS[:, :, :, 2, None] * g[:, :, None, :, a])
+    return val, var
 
 
 class P48ans(ElementVariant):
@@ -89,41 +91,49 @@ class P48ans(ElementVariant):
     def prepare(self, mesh, tables):
         return _TyingData(mesh, tables)
 
+    @staticmethod
+    def _coefficients(T):
+        """Voigt coefficients c[a] (e, q, 6) of the covariant shear E_a-zeta in the local strain:
+        E_loc = T^T E_cov T, so a change delta of E_a-zeta adds c[a] delta (Voigt)."""
+        c = np.empty((2,) + T.shape[:2] + (6,))
+        for a in (0, 1):
+            for I, (i, j) in enumerate(kin.VOIGT):
+                v = T[:, :, a, i] * T[:, :, 2, j] + T[:, :, 2, i] * T[:, :, a, j]
+                c[a, :, :, I] = v if i == j else 2.0 * v
+        return c
+
     def strain(self, tables, e_el, data=None):
+        """Green strain of P48 plus c[a] (assumed - actual covariant shear E_a-zeta): only the
+        transverse shears change; the rest is the P48 strain."""
         d = data
         u = e_el - tables.e0_el
-        Ecov, g = _covariant(tables.dS, tables.J0, u)
-        dE = _covariant_variation(tables.dS, g)  # (e, q, 3, 3, 16, 3)
-        tt = d.tables
-        Et, gt = _covariant(tt.dS, tt.J0, u)
-        dEt = _covariant_variation(tt.dS, gt)
-        for comp in (0, 1):
-            N = d.N[comp]  # (q, t)
-            val = np.einsum("qt,et->eq", N, Et[:, :, comp, 2])
-            var = np.einsum("qt,etkc->eqkc", N, dEt[:, :, comp, 2])
-            Ecov[:, :, comp, 2] = Ecov[:, :, 2, comp] = val
-            dE[:, :, comp, 2] = dE[:, :, 2, comp] = var
-        T = d.T
-        Eloc = np.einsum("eqai,eqab,eqbj->eqij", T, Ecov, T)
-        dEloc = np.einsum("eqai,eqabkc,eqbj->eqijkc", T, dE, T, optimize=True)
-        E = np.stack([Eloc[..., i, j] * (1.0 if i == j else 2.0) for i, j in kin.VOIGT], axis=-1)
-        dV = np.stack([dEloc[:, :, i, j] * (1.0 if i == j else 2.0) for i, j in kin.VOIGT], axis=2)
-        return E, dV, None
+        H = kin.deformation_gradient(tables.B, u)
+        F = tables.R0 + H
+        E = kin.green_strain_from_displacement(tables.R0, H)
+        dE = kin.green_strain_variation(tables.B, F)
+        vq, dq = _shear_cov(tables.dS, tables.J0, u)
+        vt, dt = _shear_cov(d.tables.dS, d.tables.J0, u)
+        c = self._coefficients(d.T)
+        for a in (0, 1):
+            N = d.N[a]
+            delta = np.einsum("qt,et->eq", N, vt[..., a]) - vq[..., a]
+            ddelta = np.einsum("qt,etkc->eqkc", N, dt[:, :, a]) - dq[:, :, a]
+            E += c[a] * delta[..., None]
+            dE += c[a][..., None, None] * ddelta[:, :, None]
+        return E, dE, F
 
     def geometric(self, tables, e_el, aux, S_w, data=None):
         d = data
-        S_loc = kin.voigt_to_tensor(S_w)  # (e, q, 3, 3) weighted
-        S_cov = np.einsum("eqai,eqij,eqbj->eqab", d.T, S_loc, d.T)  # contravariant
-        # untied components at the quadrature points
-        S_q = S_cov.copy()
-        K = np.zeros((S_w.shape[0], 16, 16))
-        for comp in (0, 1):
-            Wt = np.einsum("qt,eq->et", d.N[comp], 2.0 * S_cov[:, :, comp, 2])  # both (a, z) and (z, a)
-            S_q[:, :, comp, 2] = S_q[:, :, 2, comp] = 0.0
-            dSt = d.tables.dS  # (e, t, 16, 3)
-            K += 0.5 * np.einsum("et,etk,etm->ekm", Wt, dSt[..., comp], dSt[..., 2])
-            K += 0.5 * np.einsum("et,etk,etm->ekm", Wt, dSt[..., 2], dSt[..., comp])
-        K += np.einsum("eqka,eqab,eqmb->ekm", tables.dS, S_q, tables.dS, optimize=True)
+        K = kin.green_geometric(tables.B, S_w)
+        c = self._coefficients(d.T)
+        dS, dSt = tables.dS, d.tables.dS
+        for a in (0, 1):
+            s_a = np.einsum("eqI,eqI->eq", S_w, c[a])  # stress conjugate to E_a-zeta (weighted)
+            Wt = np.einsum("qt,eq->et", d.N[a], s_a)
+            K += 0.5 * (np.einsum("et,etk,etm->ekm", Wt, dSt[..., a], dSt[..., 2])
+                        + np.einsum("et,etk,etm->ekm", Wt, dSt[..., 2], dSt[..., a]))
+            K -= 0.5 * (np.einsum("eq,eqk,eqm->ekm", s_a, dS[..., a], dS[..., 2])
+                        + np.einsum("eq,eqk,eqm->ekm", s_a, dS[..., 2], dS[..., a]))
         return K
 
 
