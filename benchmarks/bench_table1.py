@@ -34,8 +34,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     out = {"max_mesh": args.max_mesh, "backends": available_backends()}
-    rows, t_table = timed(table1.run, max_mesh=args.max_mesh)
-    out["table1_seconds"] = t_table
+    rows, t_table = timed(table1.run, max_mesh=args.max_mesh, columns=table1.COLUMNS)
+    out["table1_seconds"] = t_table  # the paper's five columns (P48lsa listed, not computed)
+    _, t_beyond = timed(table1.run, max_mesh=args.max_mesh, columns=table1.COLUMNS_BEYOND)
+    out["table1_beyond_seconds"] = t_beyond
     out["table1_rows"] = [{k: r[k] for k in ("element", "nu", "mesh", "seconds")} for r in rows if r["seconds"]]
 
     n = args.max_mesh
@@ -65,7 +67,8 @@ def main(argv=None):
     os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
     with open(args.json, "w") as fh:
         json.dump(out, fh, indent=2)
-    print(f"Table 1 to {n}x{n}: {t_table:.2f} s ({len(out['table1_rows'])} rows)")
+    print(f"Table 1 to {n}x{n}: {t_table:.2f} s ({len(out['table1_rows'])} rows computed); "
+          f"our extra columns (P48ans, P48ans-eas): {t_beyond:.2f} s")
     print(f"{n}x{n} quarter model: {model.n_dof} DOF, {len(free)} free, nnz(K_ff) = {Kf.nnz}")
     print(f"  one F_e + K_t assembly  {t_asm:8.3f} s   (first, with pattern: {t_first:.3f} s)")
     print(f"  F_e only                {t_force:8.3f} s")

@@ -46,15 +46,18 @@ class Reduction:
     def __init__(self, indptr, indices, free, n_dof):
         self.free = np.asarray(free)
         self.n_dof = n_dof
-        new_index = -np.ones(n_dof, dtype=np.int64)
-        new_index[self.free] = np.arange(len(self.free))
-        rows = np.repeat(np.arange(n_dof), np.diff(indptr))
-        keep = (new_index[rows] >= 0) & (new_index[indices] >= 0)
+        is_free = np.zeros(n_dof, dtype=bool)
+        is_free[self.free] = True
+        new_index = np.full(n_dof, -1, dtype=np.int32)
+        new_index[self.free] = np.arange(len(self.free), dtype=np.int32)
+        counts = np.diff(indptr)
+        rows = np.repeat(np.arange(n_dof, dtype=np.int32), counts)
+        keep = is_free[indices]
+        keep &= is_free[rows]
         self.take = np.flatnonzero(keep)
-        r, c = new_index[rows[keep]], new_index[indices[keep]]
-        counts = np.bincount(r, minlength=len(self.free))
-        self.indptr = np.concatenate([[0], np.cumsum(counts)])
-        self.indices = c.astype(np.int32)
+        r = new_index[rows[self.take]]
+        self.indices = new_index[indices[self.take]]
+        self.indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=len(self.free)))])
 
     def matrix(self, A):
         """The free x free block of the global CSR matrix ``A`` (same pattern as assembled)."""
