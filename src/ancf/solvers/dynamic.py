@@ -358,7 +358,8 @@ def _alpha_step(sys_, ctx, t, h, e, v, a):
                     S = (S - (1 - af) * beta * h * h * Kl).tocsr()
                     S.sort_indices()
                     Sf = S[free][:, free]
-                ctx["lu"] = factorize(Sf, sys_.backend)
+                ctx["lu"] = factorize(Sf, sys_.backend, reuse=ctx.get("lu_old"))
+                ctx["lu_old"] = ctx["lu"]
                 ctx["lu_h"] = h
             except SolverError:
                 ctx["lu"] = None

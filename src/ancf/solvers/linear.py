@@ -53,19 +53,39 @@ class SuperLUFactorization(Factorization):
 
 
 class PardisoFactorization(Factorization):
+    """PARDISO LDL^T of the upper triangle. With ``reuse`` (an earlier factorisation of a
+    matrix with the same sparsity pattern, e.g. the previous Newton iteration) the ordering
+    and symbolic analysis are kept and only the numerical factorisation runs (phase 22)."""
+
     backend = "pardiso"
 
-    def __init__(self, A, mtype=-2, spd=False):
+    def __init__(self, A, mtype=-2, spd=False, reuse=None):
         A = sp.csr_matrix(A)
         if A.shape[0] == 0:
             raise SolverError("empty system: every coordinate is fixed")
-        self._A = sp.triu(A, format="csr") if mtype in (2, -2) else A
-        self._A.sort_indices()
-        self._solver = _new_pardiso(mtype)
-        try:
-            self._solver.factorize(self._A)
-        except _pypardiso.pardiso_wrapper.PyPardisoError as exc:
-            raise SolverError(f"singular or indefinite matrix (PARDISO error {exc})") from None
+        U = sp.triu(A, format="csr") if mtype in (2, -2) else A
+        U.sort_indices()
+        if not np.diff(U.indptr).all():
+            raise SolverError("singular matrix: a coordinate has no stiffness at all (empty row)")
+        self._A = U
+        self.reused = False
+        if (isinstance(reuse, PardisoFactorization) and reuse._solver is not None and reuse._mtype == mtype
+                and reuse._A.shape == U.shape and np.array_equal(reuse._A.indptr, U.indptr)
+                and np.array_equal(reuse._A.indices, U.indices)):
+            self._solver, reuse._solver = reuse._solver, None  # take over the symbolic analysis
+            self._ia, self._ja = reuse._ia, reuse._ja
+            phase = 22
+            self.reused = True
+        else:
+            self._solver = _new_pardiso(mtype)
+            self._ia = U.indptr.astype(np.int32) + 1
+            self._ja = U.indices.astype(np.int32) + 1
+            phase = 12
+        self._mtype = mtype
+        err = self._call(phase, np.zeros(U.shape[0]))[1]
+        if err != 0:
+            self.free()
+            raise SolverError(f"singular or indefinite matrix (PARDISO error {err})")
         perturbed = self._solver.get_iparm(14)
         negative = self._solver.get_iparm(23)
         if perturbed > 0 or (spd and negative > 0):
@@ -73,28 +93,30 @@ class PardisoFactorization(Factorization):
             raise SolverError(f"singular matrix: {perturbed} perturbed and {negative} negative pivot(s) "
                               "in PARDISO's LDL^T factorisation")
 
-    def solve(self, b):
-        """Forward/back substitution with the stored factors (PARDISO phase 33), without
-        re-checking or re-converting the matrix on every call."""
+    def _call(self, phase, b):
         import ctypes
         b = np.asfortranarray(np.asarray(b, dtype=float))
         x = np.zeros_like(b)
         s = self._solver
-        if not hasattr(self, "_ia"):
-            self._ia = self._A.indptr.astype(np.int32) + 1
-            self._ja = self._A.indices.astype(np.int32) + 1
         err = ctypes.c_int32(0)
         i32 = ctypes.POINTER(ctypes.c_int32)
         f64 = ctypes.POINTER(ctypes.c_double)
         s._mkl_pardiso(s.pt.ctypes.data_as(ctypes.POINTER(s._pt_type[0])), ctypes.byref(ctypes.c_int32(1)),
                        ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(s.mtype)),
-                       ctypes.byref(ctypes.c_int32(33)), ctypes.byref(ctypes.c_int32(self._A.shape[0])),
+                       ctypes.byref(ctypes.c_int32(phase)), ctypes.byref(ctypes.c_int32(self._A.shape[0])),
                        self._A.data.ctypes.data_as(f64), self._ia.ctypes.data_as(i32), self._ja.ctypes.data_as(i32),
                        s.perm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(1 if b.ndim == 1 else b.shape[1])),
                        s.iparm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(0)), b.ctypes.data_as(f64),
                        x.ctypes.data_as(f64), ctypes.byref(err))
-        if err.value != 0:
-            raise SolverError(f"PARDISO solve failed (error {err.value})")
+        return x, err.value
+
+    def solve(self, b):
+        """Forward/back substitution with the stored factors (PARDISO phase 33)."""
+        if self._solver is None:
+            raise SolverError("this factorisation was released (taken over by a newer one)")
+        x, err = self._call(33, b)
+        if err != 0:
+            raise SolverError(f"PARDISO solve failed (error {err})")
         return np.ascontiguousarray(x)
 
     def free(self):
@@ -120,17 +142,18 @@ def _new_pardiso(mtype):
     return solver
 
 
-def factorize(A, backend=None, spd=False):
+def factorize(A, backend=None, spd=False, reuse=None):
     """Factorise a symmetric sparse matrix ``A`` with ``backend`` (default: fastest installed).
 
     ``spd=True`` declares A positive definite, so that a zero or negative pivot (a singular
-    matrix, e.g. unconstrained rigid-body motion) raises :class:`SolverError`.
+    matrix, e.g. unconstrained rigid-body motion) raises :class:`SolverError`. ``reuse``: an
+    earlier factorisation whose symbolic analysis may be taken over (same sparsity pattern).
     """
     backend = backend or default_backend()
     if backend == "pardiso":
         if _pypardiso is None:
             raise SolverError("backend 'pardiso' needs the pypardiso package: pip install pypardiso")
-        return PardisoFactorization(A, spd=spd)
+        return PardisoFactorization(A, spd=spd, reuse=reuse)
     if backend == "superlu":
         return SuperLUFactorization(A)
     raise SolverError(f"linear solver backend {backend!r}: expected one of {', '.join(available_backends())}")

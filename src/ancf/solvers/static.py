@@ -92,6 +92,7 @@ def _newton(model, red, e, lam, rtol, dtol, max_iter, backend):
     free = red.free
     res_hist = []
     du_small = False
+    lu = None
     for _ in range(max_iter + 1):
         F, K, _ = model.internal(e, tangent=True)
         Fext = model.external_forces(e, lam)
@@ -113,7 +114,8 @@ def _newton(model, red, e, lam, rtol, dtol, max_iter, backend):
         else:
             Kf = red.matrix(K)
         try:
-            du = factorize(Kf, backend).solve(-R[free])
+            lu = factorize(Kf, backend, reuse=lu)  # ordering kept across iterations
+            du = lu.solve(-R[free])
         except SolverError:
             return False, res_hist
         if not np.all(np.isfinite(du)):
