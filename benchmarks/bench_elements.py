@@ -20,7 +20,6 @@ def best_of(fn, repeat=3):
 
 def main(argv=None):
     import ancf
-    from ancf.kernels import HAVE_NUMBA
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--n", type=int, default=32)
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "results", "elements.json"))
@@ -34,7 +33,7 @@ def main(argv=None):
         tf = best_of(lambda: model.internal(e, tangent=False))
         tk = best_of(lambda: model.internal(e, tangent=True))
         rows.append({"element": name, "elements": mesh.n_elements, "force_s": tf, "force_tangent_s": tk,
-                     "kernel": "numba" if (model.element._uses_default_kernel() and HAVE_NUMBA) else "numpy"})
+                     "kernel": model.element.kernel_name()})
     base = next(r for r in rows if r["element"] == "P48")
     for r in rows:
         r["force_ratio_to_P48"] = r["force_s"] / base["force_s"]

@@ -128,11 +128,10 @@ def test_compiled_kernel_equals_the_numpy_reference(element):
     if not HAVE_NUMBA:
         pytest.skip("numba not installed")
     model = ancf.Model(distorted_2x2(), ancf.Material(2e9, 0.3), element=element)
-    if not model.element._uses_default_kernel():
-        pytest.skip(f"{element} forms its own strains: only the NumPy kernel applies")
     e_el = model.dofmap.gather(random_deformation(model, 0.1, seed=8))
-    f1, K1, W1 = model.element.response(model.tables, e_el, model.D)
-    f2, K2, W2 = model.element.response_numpy(model.tables, e_el, model.D)
+    data = model.element_data
+    f1, K1, W1 = model.element.response(model.tables, e_el, model.D, True, data)
+    f2, K2, W2 = model.element.response_numpy(model.tables, e_el, model.D, True, data)
     np.testing.assert_allclose(f1, f2, atol=1e-12 * np.abs(f2).max())
     np.testing.assert_allclose(K1, K2, atol=1e-12 * np.abs(K2).max())
     np.testing.assert_allclose(W1, W2, rtol=1e-12)

@@ -89,7 +89,25 @@ class P48ans(ElementVariant):
         return svk_3d(material)
 
     def prepare(self, mesh, tables):
-        return _TyingData(mesh, tables)
+        data = _TyingData(mesh, tables)
+        data.c = np.ascontiguousarray(np.moveaxis(self._coefficients(data.T), 0, 1))  # (e, 2, q, 6)
+        return data
+
+    _eas = False
+
+    def _G(self, tables):
+        return np.zeros((len(tables.points), 1))
+
+    def kernel_name(self):
+        from ..kernels import assumed_response
+        return "numba" if assumed_response is not None else "numpy"
+
+    def response(self, tables, e_el, D, tangent=True, data=None):
+        """The fused compiled kernel when numba is installed, else the NumPy path."""
+        from ..kernels import assumed_response
+        if assumed_response is not None and data is not None and hasattr(data, "c"):
+            return assumed_response(tables, data, data.c, e_el, D, self._G(tables), self._eas, tangent)
+        return self.response_numpy(tables, e_el, D, tangent, data)
 
     @staticmethod
     def _coefficients(T):
@@ -141,6 +159,8 @@ class P48ansEAS(P48ans):
     name = "P48ans-eas"
     description = "P48ans + enhanced linear-in-thickness E_zz (4 condensed parameters): no shear or thickness locking"
 
+    _eas = True
+
     def _G(self, tables):
         p = tables.points
         return p[:, 2, None] * np.stack([np.ones(len(p)), p[:, 0], p[:, 1], p[:, 0] * p[:, 1]], axis=1)  # (q, 4)
@@ -158,7 +178,7 @@ class P48ansEAS(P48ans):
         Eenh[..., 2] += np.einsum("qa,ea->eq", G, alpha)
         return E, dE, aux, G, Kaa, Eenh
 
-    def response(self, tables, e_el, D, tangent=True, data=None):
+    def response_numpy(self, tables, e_el, D, tangent=True, data=None):
         E, dE, aux, G, Kaa, Eenh = self._condensed(tables, e_el, D, data)
         # forces and tangent with the enhanced stress D (E + G alpha); dE/de is unchanged
         f, K, W = self.integrate(tables, e_el, Eenh, dE, aux, D, tangent, data)

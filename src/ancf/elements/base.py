@@ -74,6 +74,11 @@ class ElementVariant:
         return (cls.strain is ElementVariant.strain and cls.geometric is ElementVariant.geometric
                 and cls.stress is ElementVariant.stress)
 
+    def kernel_name(self):
+        """Which kernel :meth:`response` runs here: "numba" (compiled) or "numpy"."""
+        from ..kernels import HAVE_NUMBA
+        return "numba" if (HAVE_NUMBA and self._uses_default_kernel()) else "numpy"
+
     def response_numpy(self, tables, e_el, D, tangent=True, data=None):
         """The NumPy reference kernel of :meth:`response` (any variant)."""
         E, dE, aux = self.strain(tables, e_el, data)

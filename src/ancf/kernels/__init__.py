@@ -7,9 +7,11 @@ import os
 try:
     if os.environ.get("ANCF_KERNEL", "").lower() == "numpy":
         raise ImportError("numpy kernel requested")
+    from .assumed_numba import assumed_response  # noqa: F401
     from .green_numba import green_algorithmic, green_response  # noqa: F401
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - depends on the installation
     green_response = None
     green_algorithmic = None
+    assumed_response = None
     HAVE_NUMBA = False
