@@ -1,6 +1,6 @@
 """Table 1 of the paper: simply supported square plate under uniform load, H/L = 0.01.
 
-Set-up as established in ``docs/paper-notes`` (from shared/spec/paper-notes.md):
+Set-up as established in ``docs/paper-notes.md``:
 body force b = [0, 0, q/H] with q = -5e6 H^3 N/m^2; quarter model [0, L/2]^2 with n/2 x n/2
 elements for the paper's "n x n"; symmetry lines x = 0 and y = 0; "soft" simple supports on
 x = L/2 and y = L/2 (r3, its tangential derivative and the normal in-plane position fixed,
