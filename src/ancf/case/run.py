@@ -14,19 +14,35 @@ from ..io.atomic import write_json
 from .build import build_model
 
 
-def run_case(case, out, progress=None):
-    """Run a validated case (from :func:`ancf.case.load_case`); returns the summary dict."""
+def run_case(case, out, progress=None, backend=None):
+    """Run a validated case (from :func:`ancf.case.load_case`); returns the summary dict.
+    ``backend="petsc"`` solves static cases with the distributed PETSc back end (under mpirun
+    only rank 0 writes files)."""
     t0 = time.perf_counter()
     model, point_nodes = build_model(case)  # raises CaseError before anything is written
     t_build = time.perf_counter() - t0
     kind = case["analysis"]["type"]
+    writer = True
+    if backend == "petsc":
+        from .. import petsc
+        writer = petsc.rank() == 0
+        if kind != "static":
+            from ..errors import CaseError
+            raise CaseError(f"{case.get('_path')}: --backend petsc solves static analyses only")
+    if not writer:  # other MPI ranks take part in the solve and write nothing
+        _static(case, model, point_nodes, None, progress, backend)
+        return None
     os.makedirs(out, exist_ok=True)
     stage = tempfile.mkdtemp(prefix=".stage-", dir=out)
     try:
         summary = {"case": case.get("_path"), "title": case["title"], "analysis": kind,
                    "element": model.element.name, "elements": model.mesh.n_elements, "dofs": model.n_dof}
         t1 = time.perf_counter()
-        summary.update(_RUNNERS[kind](case, model, point_nodes, stage, progress))
+        if kind == "static":
+            summary.update(_static(case, model, point_nodes, stage, progress, backend))
+        else:
+            summary.update(_RUNNERS[kind](case, model, point_nodes, stage, progress))
+        summary["backend"] = backend or "serial"
         summary["timings"] = {"build_s": t_build, "solve_and_output_s": time.perf_counter() - t1}
         write_json(os.path.join(stage, "result.json"), summary)
         for name in sorted(os.listdir(stage)):
@@ -44,14 +60,16 @@ def _points(model, e, nodes):
              "displacement": (e[12 * n:12 * n + 3] - model.e0[12 * n:12 * n + 3]).tolist()} for n in nodes]
 
 
-def _static(case, model, nodes, stage, progress):
+def _static(case, model, nodes, stage, progress, backend=None):
     from .. import plot
     from ..io.vtk import write_series, write_vtu
     a, o = case["analysis"], case["output"]
     states = []
-    result = model.solve_static(steps=a["steps"], linear=a["linear"],
+    result = model.solve_static(steps=a["steps"], linear=a["linear"], backend=backend,
                                 callback=lambda lam, e: (states.append((lam, e.copy())),
                                                          progress and progress(f"load factor {lam:.3g}")))
+    if stage is None:
+        return {}
     u = result.displacements()
     out = {"converged": result.converged, "load_factors": result.load_factors,
            "newton_iterations": result.iterations, "max_displacement": float(np.abs(u).max()),

@@ -103,8 +103,11 @@ def _cmd_run(args):
 
     case = load_case(args.case)  # CaseError (exit 2) before anything runs
     out = args.out or os.path.splitext(os.path.basename(args.case))[0] + "_out"
-    with Progress(None, f"run {os.path.basename(args.case)}", enabled=not args.quiet, unit="step") as bar:
-        summary = run_case(case, out, progress=bar.update)
+    quiet = args.quiet or args.backend == "petsc"
+    with Progress(None, f"run {os.path.basename(args.case)}", enabled=not quiet, unit="step") as bar:
+        summary = run_case(case, out, progress=bar.update, backend=args.backend)
+    if summary is None:  # a non-writing MPI rank
+        return 0
     print(f"{summary['analysis']} analysis of {summary['elements']} elements ({summary['element']}) done; "
           f"wrote {out}/result.json")
     return 0
@@ -172,6 +175,9 @@ def build_parser():
                                    "A malformed case exits with status 2 and writes nothing.")
     p.add_argument("case", metavar="CASE.toml")
     p.add_argument("--out", metavar="DIR", help="output folder (default CASE_out)")
+    p.add_argument("--backend", choices=["pardiso", "superlu", "petsc"], default=None,
+                   help="linear solver back end (default: the fastest installed); petsc: distributed "
+                        "assembly and KSP solves, run under mpirun (static analyses)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_run)
 

@@ -38,6 +38,10 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
     """
     if int(steps) != steps or steps < 1:
         raise ValueError(f"steps = {steps!r}: must be a positive integer")
+    if backend == "petsc":  # distributed assembly and solves (mpirun), optional
+        from ..petsc import solve_static_petsc
+        return solve_static_petsc(model, steps=steps, linear=linear, rtol=rtol, dtol=dtol, max_iter=max_iter,
+                                  max_cuts=max_cuts, callback=callback)
     check_constrained(model)
     t0 = time.perf_counter()
     free = model.free_dofs

@@ -1,0 +1,168 @@
+"""Optional PETSc back end: distributed assembly by element partition and KSP solves over MPI.
+
+``mpirun -n P ancf run CASE.toml --backend petsc`` (or ``solve_static(..., backend="petsc")``):
+every rank evaluates the element kernel for its share of the elements only and adds it into a
+distributed PETSc matrix and vector of the free coordinates; the linear systems are solved by
+KSP (a direct MUMPS factorisation when PETSc has it, else CG with GAMG); the Newton iteration
+is the same as the serial one. Import this module only explicitly: it needs petsc4py and
+mpi4py (Debian: ``apt-get install python3-petsc4py python3-mpi4py``).
+"""
+import time
+
+import numpy as np
+
+try:
+    from mpi4py import MPI
+    from petsc4py import PETSc
+except ImportError as exc:  # pragma: no cover - depends on the installation
+    raise ImportError("the PETSc back end needs petsc4py and mpi4py "
+                      "(Debian: apt-get install python3-petsc4py python3-mpi4py)") from exc
+
+from .basis import Tables
+from .errors import ConvergenceError, SolverError
+from .mesh import Mesh
+
+
+def rank():
+    return MPI.COMM_WORLD.Get_rank()
+
+
+def size():
+    return MPI.COMM_WORLD.Get_size()
+
+
+class DistributedSystem:
+    """The free-coordinate system of a model, assembled in parallel by element partition."""
+
+    def __init__(self, model, solver="auto"):
+        comm = MPI.COMM_WORLD
+        self.model = model
+        mesh = model.mesh
+        self.chunk = np.array_split(np.arange(mesh.n_elements), comm.Get_size())[comm.Get_rank()]
+        sub = Mesh(mesh.nodes, mesh.elements[self.chunk], mesh.thickness, mesh.e0, mesh.J[self.chunk])
+        self.tables = Tables(sub, model.tables.order)
+        self.data = model.element.prepare(sub, self.tables)
+        self.dofs = model.dofmap.dofs[self.chunk]  # (local elements, 48) global coordinates
+        free = model.free_dofs
+        self.free = free
+        self.index = -np.ones(model.n_dof, dtype=np.int32)  # global coordinate -> free index, -1 fixed
+        self.index[free] = np.arange(len(free), dtype=np.int32)
+        n = len(free)
+        self.A = PETSc.Mat().createAIJ([n, n], comm=PETSc.COMM_WORLD)
+        self.A.setPreallocationNNZ((12 * 9 * 2, 12 * 9 * 2))
+        self.A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+        self.A.setUp()
+        self.b, self.x = self.A.createVecs()
+        self.ksp = PETSc.KSP().create(PETSc.COMM_WORLD)
+        self.ksp.setOperators(self.A)
+        pc = self.ksp.getPC()
+        use_mumps = solver in ("auto", "mumps") and PETSc.Sys.hasExternalPackage("mumps")
+        if use_mumps:
+            self.ksp.setType("preonly")
+            pc.setType("cholesky")
+            pc.setFactorSolverType("mumps")
+            self.solver = "mumps"
+        else:
+            self.ksp.setType("cg")
+            pc.setType("gamg")
+            self.ksp.setTolerances(rtol=1e-12, atol=0.0, max_it=20000)
+            self.solver = "cg+gamg"
+        self.ksp.setFromOptions()
+
+    def assemble(self, e, lam=1.0):
+        """Distributed tangent of the free coordinates and the full internal force vector."""
+        model = self.model
+        f, K, _ = model.element.response(self.tables, np.asarray(e)[self.dofs].reshape(-1, 16, 3), model.D,
+                                         True, self.data)
+        A = self.A
+        A.zeroEntries()
+        idx = self.index[self.dofs]  # -1 (fixed) rows and columns are ignored by PETSc
+        for k in range(len(self.chunk)):
+            A.setValues(idx[k], idx[k], K[k], addv=PETSc.InsertMode.ADD_VALUES)
+        if MPI.COMM_WORLD.Get_rank() == 0:
+            Kl = model.load_stiffness(e, lam)
+            if Kl is not None:
+                Kl = Kl.tocoo()
+                for r, c, v in zip(self.index[Kl.row], self.index[Kl.col], -Kl.data):
+                    if r >= 0 and c >= 0:
+                        A.setValue(int(r), int(c), v, addv=PETSc.InsertMode.ADD_VALUES)
+        A.assemblyBegin()
+        A.assemblyEnd()
+        F_local = np.bincount(self.dofs.ravel(), weights=f.ravel(), minlength=model.n_dof)
+        F = np.empty_like(F_local)
+        MPI.COMM_WORLD.Allreduce(F_local, F, op=MPI.SUM)
+        return F
+
+    def solve(self, rhs_free):
+        """x with K_ff x = rhs (rhs given in full on every rank); x returned in full on every rank."""
+        lo, hi = self.b.getOwnershipRange()
+        self.b.setArray(rhs_free[lo:hi])
+        self.ksp.setOperators(self.A)
+        self.ksp.solve(self.b, self.x)
+        if self.ksp.getConvergedReason() < 0:
+            raise SolverError(f"PETSc KSP ({self.solver}) did not converge: reason {self.ksp.getConvergedReason()}")
+        parts = MPI.COMM_WORLD.allgather(self.x.getArray().copy())
+        return np.concatenate(parts)
+
+
+def solve_static_petsc(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=30, max_cuts=12,
+                       solver="auto", callback=None):
+    """The static problem of ``model`` (see :func:`ancf.solvers.static.solve_static`) with the
+    tangent assembled and solved in parallel by PETSc; every rank returns the same result."""
+    from .results import StaticResult
+    from .solvers.static import _prescribed, check_constrained
+    check_constrained(model)
+    t0 = time.perf_counter()
+    dist = DistributedSystem(model, solver)
+    free = dist.free
+    e = model.e0.copy()
+    if linear:
+        fixed, values = _prescribed(model, 1.0)
+        if np.any(values != model.e0[fixed]):
+            raise SolverError("the PETSc back end solves linear problems with fixed coordinates at their initial "
+                              "values only; use the Newton solver (linear=False) for prescribed values")
+        dist.assemble(model.e0)
+        e[free] += dist.solve(model.external_forces(model.e0)[free])
+        return StaticResult(model, e, [], [1.0], True, time.perf_counter() - t0)
+    history, lams = [], []
+    lam, dlam, cuts = 0.0, 1.0 / steps, 0
+    while lam < 1.0 - 1e-14:
+        lam_try = min(1.0, lam + dlam)
+        e_try = e.copy()
+        fixed, values = _prescribed(model, lam_try)
+        e_try[fixed] = values
+        res, ok, du_small = [], False, False
+        for _ in range(max_iter + 1):
+            F = dist.assemble(e_try, lam_try)
+            Fext = model.external_forces(e_try, lam_try)
+            R = F - Fext
+            r = np.linalg.norm(R[free])
+            ref = max(np.linalg.norm(Fext), np.linalg.norm(F), 1e-30)
+            res.append(r / ref)
+            if not np.isfinite(r):
+                break
+            if r <= rtol * ref or (du_small and r <= np.sqrt(rtol) * ref):
+                ok = True
+                break
+            if len(res) > max_iter:
+                break
+            try:
+                du = dist.solve(-R[free])
+            except SolverError:
+                break
+            e_try[free] += du
+            du_small = np.abs(du).max() <= dtol * max(1.0, np.abs(e_try).max())
+        history.append({"load_factor": lam_try, "residuals": res, "converged": ok})
+        if ok:
+            e, lam = e_try, lam_try
+            lams.append(lam)
+            for load in model.dependent_loads:
+                load.commit(e)
+            if callback is not None:
+                callback(lam, e)
+        else:
+            cuts += 1
+            if cuts > max_cuts:
+                raise ConvergenceError(f"Newton (PETSc) did not converge at load factor {lam_try:.6g}", history)
+            dlam /= 2.0
+    return StaticResult(model, e, history, lams, True, time.perf_counter() - t0)

@@ -1,0 +1,60 @@
+"""The PETSc back end on 2 MPI ranks gives the serial results (run by .ci/run with Debian's
+python3-petsc4py; skipped where petsc4py is not installed)."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("petsc4py")
+pytest.importorskip("mpi4py")
+
+from ancf.case import load_case, run_case  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SRC = os.path.join(HERE, "..", "src")
+EXAMPLES = os.path.join(HERE, "..", "examples")
+
+
+def _case(tmp_path, name, edits):
+    text = open(os.path.join(EXAMPLES, name)).read()
+    for a, b in edits:
+        assert a in text
+        text = text.replace(a, b)
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def _mpirun(path, out, ranks=2):
+    mpirun = shutil.which("mpirun")
+    if mpirun is None:
+        pytest.skip("mpirun not installed")
+    env = dict(os.environ, PYTHONPATH=os.path.abspath(SRC), OMPI_ALLOW_RUN_AS_ROOT="1",
+               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+    cmd = [mpirun, "-n", str(ranks), sys.executable, "-m", "ancf.cli.main", "run", str(path),
+           "--backend", "petsc", "--out", str(out), "--quiet"]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return json.loads((out / "result.json").read_text())
+
+
+OUTPUT = ("[output]\npoints = ", "[output]\nvtk = false\nplots = false\npoints = ")
+
+
+@pytest.mark.parametrize("name, edits", [
+    ("table1_plate.toml", [OUTPUT]),  # linear, MUMPS on 2 ranks
+    ("rollup.toml", [OUTPUT, ("nx = 32", "nx = 8"), ("steps = 20", "steps = 6")]),  # Newton, end moment
+])
+def test_petsc_on_two_ranks_equals_the_serial_solver(tmp_path, name, edits):
+    path = _case(tmp_path, name, edits)
+    parallel = _mpirun(path, tmp_path / "petsc")
+    serial = run_case(load_case(str(path)), str(tmp_path / "serial"))
+    assert parallel["backend"] == "petsc" and serial["backend"] == "serial"
+    up = np.array(parallel["points"][0]["displacement"])
+    us = np.array(serial["points"][0]["displacement"])
+    np.testing.assert_allclose(up, us, atol=1e-8 * np.abs(us).max())
+    assert parallel["max_displacement"] == pytest.approx(serial["max_displacement"], rel=1e-8)
