@@ -1,14 +1,13 @@
 """Optional PETSc back end: distributed assembly by element partition and KSP solves over MPI.
 
-``mpirun -n P ancf run CASE.toml --backend petsc`` (or ``solve_static(..., backend="petsc")``):
+``mpirun -n P python3 -m ancf.cli.main run CASE.toml --backend petsc`` (or
+``model.solve_static(..., backend="petsc")``):
 every rank evaluates the element kernel for its share of the elements only and adds it into a
 distributed PETSc matrix and vector of the free coordinates; the linear systems are solved by
 KSP (a direct MUMPS factorisation when PETSc has it, else CG with GAMG); the Newton iteration
 is the same as the serial one. Import this module only explicitly: it needs petsc4py and
 mpi4py (Debian: ``apt-get install python3-petsc4py python3-mpi4py``).
 """
-import time
-
 import numpy as np
 
 try:
@@ -19,7 +18,7 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
                       "(Debian: apt-get install python3-petsc4py python3-mpi4py)") from exc
 
 from .basis import Tables
-from .errors import ConvergenceError, SolverError
+from .errors import SolverError
 from .mesh import Mesh
 
 
@@ -35,6 +34,7 @@ class DistributedSystem:
     """The free-coordinate system of a model, assembled in parallel by element partition."""
 
     def __init__(self, model, solver="auto"):
+        """``solver``: "auto" (MUMPS Cholesky when PETSc has it, else CG + GAMG), "mumps", "gamg"."""
         comm = MPI.COMM_WORLD
         self.model = model
         mesh = model.mesh
@@ -69,8 +69,9 @@ class DistributedSystem:
             self.solver = "cg+gamg"
         self.ksp.setFromOptions()
 
-    def assemble(self, e, lam=1.0):
-        """Distributed tangent of the free coordinates and the full internal force vector."""
+    def linearize(self, e, lam=1.0):
+        """Full internal force vector F_e(e) (on every rank) and the distributed tangent of the
+        residual (elastic minus load stiffness) on the free coordinates."""
         model = self.model
         f, K, _ = model.element.response(self.tables, np.asarray(e)[self.dofs].reshape(-1, 16, 3), model.D,
                                          True, self.data)
@@ -104,65 +105,15 @@ class DistributedSystem:
         parts = MPI.COMM_WORLD.allgather(self.x.getArray().copy())
         return np.concatenate(parts)
 
-
-def solve_static_petsc(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=30, max_cuts=12,
-                       solver="auto", callback=None):
-    """The static problem of ``model`` (see :func:`ancf.solvers.static.solve_static`) with the
-    tangent assembled and solved in parallel by PETSc; every rank returns the same result."""
-    from .results import StaticResult
-    from .solvers.static import _prescribed, check_constrained
-    check_constrained(model)
-    t0 = time.perf_counter()
-    dist = DistributedSystem(model, solver)
-    free = dist.free
-    e = model.e0.copy()
-    if linear:
+    def solve_linear(self):
+        """u of K0 u = F with every fixed coordinate at its initial value. Shape: (n_dof,)."""
+        from .solvers.static import _prescribed
+        model = self.model
         fixed, values = _prescribed(model, 1.0)
         if np.any(values != model.e0[fixed]):
             raise SolverError("the PETSc back end solves linear problems with fixed coordinates at their initial "
                               "values only; use the Newton solver (linear=False) for prescribed values")
-        dist.assemble(model.e0)
-        e[free] += dist.solve(model.external_forces(model.e0)[free])
-        return StaticResult(model, e, [], [1.0], True, time.perf_counter() - t0)
-    history, lams = [], []
-    lam, dlam, cuts = 0.0, 1.0 / steps, 0
-    while lam < 1.0 - 1e-14:
-        lam_try = min(1.0, lam + dlam)
-        e_try = e.copy()
-        fixed, values = _prescribed(model, lam_try)
-        e_try[fixed] = values
-        res, ok, du_small = [], False, False
-        for _ in range(max_iter + 1):
-            F = dist.assemble(e_try, lam_try)
-            Fext = model.external_forces(e_try, lam_try)
-            R = F - Fext
-            r = np.linalg.norm(R[free])
-            ref = max(np.linalg.norm(Fext), np.linalg.norm(F), 1e-30)
-            res.append(r / ref)
-            if not np.isfinite(r):
-                break
-            if r <= rtol * ref or (du_small and r <= np.sqrt(rtol) * ref):
-                ok = True
-                break
-            if len(res) > max_iter:
-                break
-            try:
-                du = dist.solve(-R[free])
-            except SolverError:
-                break
-            e_try[free] += du
-            du_small = np.abs(du).max() <= dtol * max(1.0, np.abs(e_try).max())
-        history.append({"load_factor": lam_try, "residuals": res, "converged": ok})
-        if ok:
-            e, lam = e_try, lam_try
-            lams.append(lam)
-            for load in model.dependent_loads:
-                load.commit(e)
-            if callback is not None:
-                callback(lam, e)
-        else:
-            cuts += 1
-            if cuts > max_cuts:
-                raise ConvergenceError(f"Newton (PETSc) did not converge at load factor {lam_try:.6g}", history)
-            dlam /= 2.0
-    return StaticResult(model, e, history, lams, True, time.perf_counter() - t0)
+        self.linearize(model.e0)
+        u = np.zeros(model.n_dof)
+        u[self.free] = self.solve(model.external_forces(model.e0)[self.free])
+        return u

@@ -23,6 +23,50 @@ def _prescribed(model, lam):
     return fixed, model.e0[fixed] + lam * (model.fixed_values - model.e0[fixed])
 
 
+class SerialSystem:
+    """Tangent assembly and factorisation of the free coordinates on one process."""
+
+    def __init__(self, model, backend=None):
+        self.model = model
+        self.backend = backend
+        self.free = model.free_dofs
+        indptr, indices, _ = model.dofmap.pattern
+        self.red = Reduction(indptr, indices, self.free, model.n_dof)
+        self._lu = None
+        self._Kf = None
+
+    def linearize(self, e, lam):
+        """Internal forces F_e(e) (all coordinates) and the tangent of the residual at e."""
+        model = self.model
+        F, K, _ = model.internal(e, tangent=True)
+        Kl = model.load_stiffness(e, lam)
+        if Kl is not None:
+            K = (K - Kl).tocsr()
+            K.sort_indices()
+            self._Kf = K[self.free][:, self.free]
+        else:
+            self._Kf = self.red.matrix(K)
+        return F
+
+    def solve(self, rhs):
+        """du with K_ff du = rhs; the symbolic factorisation is reused between calls."""
+        self._lu = factorize(self._Kf, self.backend, reuse=self._lu)
+        return self._lu.solve(rhs)
+
+    def solve_linear(self):
+        """u of K0 u = F (prescribed coordinates included). Shape: (n_dof,)."""
+        model = self.model
+        F, K, _ = model.internal(model.e0, tangent=True)
+        fixed, values = _prescribed(model, 1.0)
+        u = np.zeros(model.n_dof)
+        u[fixed] = values - model.e0[fixed]
+        rhs = model.external_forces(model.e0) - K @ u - F
+        Kf = self.red.matrix(K)
+        u[self.free] = factorize(Kf, self.backend, spd=True).solve(rhs[self.free])
+        check_residual(Kf, u[self.free], rhs[self.free])
+        return u
+
+
 def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=30, max_cuts=12,
                  backend=None, callback=None, e_start=None):
     """Solve the static problem of ``model``; see :meth:`ancf.Model.solve_static`.
@@ -34,44 +78,32 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
     which bounds the attainable residual of stiff thin plates under small loads). A step
     that diverges (residual growth, non-finite values, singular tangent, ``max_iter``
     iterations) is halved, at most ``max_cuts`` times, from the last converged state.
-    ``callback(lam, e)`` is called after each converged step.
+    ``callback(lam, e)`` is called after each converged step. ``backend="petsc"`` assembles
+    and solves in parallel (:mod:`ancf.petsc`, under mpirun); the iteration is the same.
     """
     if int(steps) != steps or steps < 1:
         raise ValueError(f"steps = {steps!r}: must be a positive integer")
-    if backend == "petsc":  # distributed assembly and solves (mpirun), optional
-        from ..petsc import solve_static_petsc
-        return solve_static_petsc(model, steps=steps, linear=linear, rtol=rtol, dtol=dtol, max_iter=max_iter,
-                                  max_cuts=max_cuts, callback=callback)
     check_constrained(model)
     t0 = time.perf_counter()
-    free = model.free_dofs
-    indptr, indices, _ = model.dofmap.pattern
-    red = Reduction(indptr, indices, free, model.n_dof)
-    e = (model.e0 if e_start is None else np.asarray(e_start, dtype=float)).copy()
-    history = []
-
+    if backend == "petsc":  # optional: imported only when asked for
+        from ..petsc import DistributedSystem
+        system = DistributedSystem(model)
+    else:
+        system = SerialSystem(model, backend)
     if linear:
-        F, K, _ = model.internal(model.e0, tangent=True)
-        fixed, values = _prescribed(model, 1.0)
-        u = np.zeros(model.n_dof)
-        u[fixed] = values - model.e0[fixed]
-        rhs = model.external_forces(model.e0) - K @ u - F
-        Kf = red.matrix(K)
-        lu = factorize(Kf, backend, spd=True)
-        u[free] = lu.solve(rhs[free])
-        check_residual(Kf, u[free], rhs[free])
-        e = model.e0 + u
+        e = model.e0 + system.solve_linear()
         _check_finite(e, "linear solve")
         return StaticResult(model, e, [], [1.0], True, time.perf_counter() - t0)
 
+    e = (model.e0 if e_start is None else np.asarray(e_start, dtype=float)).copy()
+    history, lams = [], []
     lam, dlam, cuts = 0.0, 1.0 / steps, 0
-    lams = []
     while lam < 1.0 - 1e-14:
         lam_try = min(1.0, lam + dlam)
         e_try = e.copy()
         fixed, values = _prescribed(model, lam_try)
         e_try[fixed] = values
-        ok, it_hist = _newton(model, red, e_try, lam_try, rtol, dtol, max_iter, backend)
+        ok, it_hist = _newton(model, system, e_try, lam_try, rtol, dtol, max_iter)
         history.append({"load_factor": lam_try, "residuals": it_hist, "converged": ok})
         if ok:
             e, lam = e_try, lam_try
@@ -91,14 +123,13 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
     return StaticResult(model, e, history, lams, True, time.perf_counter() - t0)
 
 
-def _newton(model, red, e, lam, rtol, dtol, max_iter, backend):
+def _newton(model, system, e, lam, rtol, dtol, max_iter):
     """Newton iterations in place on ``e``; returns (converged, residual norms)."""
-    free = red.free
+    free = system.free
     res_hist = []
     du_small = False
-    lu = None
     for _ in range(max_iter + 1):
-        F, K, _ = model.internal(e, tangent=True)
+        F = system.linearize(e, lam)
         Fext = model.external_forces(e, lam)
         R = F - Fext
         r = np.linalg.norm(R[free])
@@ -110,16 +141,8 @@ def _newton(model, red, e, lam, rtol, dtol, max_iter, backend):
             return True, res_hist
         if len(res_hist) > max_iter:
             break
-        Kl = model.load_stiffness(e, lam)
-        if Kl is not None:
-            K = (K - Kl).tocsr()
-            K.sort_indices()
-            Kf = K[free][:, free]
-        else:
-            Kf = red.matrix(K)
         try:
-            lu = factorize(Kf, backend, reuse=lu)  # ordering kept across iterations
-            du = lu.solve(-R[free])
+            du = system.solve(-R[free])
         except SolverError:
             return False, res_hist
         if not np.all(np.isfinite(du)):
