@@ -58,3 +58,20 @@ def test_petsc_on_two_ranks_equals_the_serial_solver(tmp_path, name, edits):
     us = np.array(serial["points"][0]["displacement"])
     np.testing.assert_allclose(up, us, atol=1e-8 * np.abs(us).max())
     assert parallel["max_displacement"] == pytest.approx(serial["max_displacement"], rel=1e-8)
+
+
+def test_slepc_modes_on_two_ranks_equal_the_serial_modes(tmp_path):
+    """Free 6x6 plate: SLEPc shift-invert on 2 ranks, with the rigid-body modes deflated, gives
+    the serial frequencies (rigid modes first, then the twisting mode)."""
+    pytest.importorskip("slepc4py")
+    text = open(os.path.join(EXAMPLES, "figure3_free_plate.toml")).read()
+    text = text.replace("nx = 16", "nx = 6").replace("ny = 16", "ny = 6") + "\n[output]\nvtk = false\nplots = false\n"
+    path = tmp_path / "free.toml"
+    path.write_text(text)
+    parallel = _mpirun(path, tmp_path / "petsc")
+    serial = run_case(load_case(str(path)), str(tmp_path / "serial"))
+    wp = np.array([m["omega"] for m in parallel["modes"]])
+    ws = np.array([m["omega"] for m in serial["modes"]])
+    assert parallel["rigid_body_modes"] == serial["rigid_body_modes"] == 6
+    np.testing.assert_allclose(wp[6:], ws[6:], rtol=1e-8)
+    assert [m["class"] for m in parallel["modes"]] == [m["class"] for m in serial["modes"]]

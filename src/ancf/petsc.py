@@ -5,8 +5,10 @@
 every rank evaluates the element kernel for its share of the elements only and adds it into a
 distributed PETSc matrix and vector of the free coordinates; the linear systems are solved by
 KSP (a direct MUMPS factorisation when PETSc has it, else CG with GAMG); the Newton iteration
-is the same as the serial one. Import this module only explicitly: it needs petsc4py and
-mpi4py (Debian: ``apt-get install python3-petsc4py python3-mpi4py``).
+is the same as the serial one. Modes: SLEPc shift-invert on the distributed K0 and M
+(``solve_modes(k, backend="petsc")``). Import this module only explicitly: it needs petsc4py
+and mpi4py, and slepc4py for modes (Debian: ``apt-get install python3-petsc4py python3-mpi4py
+python3-slepc4py``, with PETSC_DIR / SLEPC_DIR exported).
 """
 import numpy as np
 
@@ -117,3 +119,94 @@ class DistributedSystem:
         u = np.zeros(model.n_dof)
         u[self.free] = self.solve(model.external_forces(model.e0)[self.free])
         return u
+
+
+def _assemble_mass(dist):
+    """Distributed consistent mass matrix of the free coordinates (Eq. 17), element partition."""
+    model = dist.model
+    t = dist.tables
+    M16 = model.material.rho * np.einsum("eqk,eq,eqm->ekm", t.S, t.dV, t.S)
+    M = dist.A.duplicate()
+    M.zeroEntries()
+    idx = dist.index[dist.dofs]
+    eye = np.eye(3)
+    for k in range(len(dist.chunk)):
+        M.setValues(idx[k], idx[k], np.kron(M16[k], eye), addv=PETSc.InsertMode.ADD_VALUES)
+    M.assemblyBegin()
+    M.assemblyEnd()
+    return M
+
+
+def solve_modes_petsc(model, k=10):
+    """The k lowest elastic modes by SLEPc (Krylov-Schur, shift-invert with MUMPS) on the
+    distributed K0 and M; rigid-body modes (free models) are deflated from the exact rigid
+    motions and reported as in the serial solver. Every rank returns the same ModalResult."""
+    try:
+        from slepc4py import SLEPc
+    except ImportError as exc:  # pragma: no cover - depends on the installation
+        raise ImportError("PETSc modes need slepc4py (Debian: apt-get install python3-slepc4py)") from exc
+    import time as _time
+
+    from .constraints import free_rigid_modes
+    from .results import ModalResult
+    from .solvers.modal import _rigid_basis
+    t0 = _time.perf_counter()
+    dist = DistributedSystem(model)
+    dist.linearize(model.e0)
+    K = dist.A
+    M = _assemble_mass(dist)
+    free = dist.free
+    n_rigid = free_rigid_modes(model.e0, model.fixed_dofs)
+    eps = SLEPc.EPS().create(PETSc.COMM_WORLD)
+    eps.setOperators(K, M)
+    eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
+    diag_k, diag_m = K.getDiagonal(), M.getDiagonal()
+    ratio = diag_k.getArray() / np.maximum(diag_m.getArray(), 1e-300)
+    allr = np.concatenate(MPI.COMM_WORLD.allgather(ratio))
+    sigma = -1e-9 * np.median(allr)
+    eps.setTarget(sigma)
+    eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+    st = eps.getST()
+    st.setType("sinvert")
+    ksp = st.getKSP()
+    ksp.setType("preonly")
+    pc = ksp.getPC()
+    pc.setType("cholesky")
+    if PETSc.Sys.hasExternalPackage("mumps"):
+        pc.setFactorSolverType("mumps")
+    from .constraints import Reduction
+    ip, ind, _ = model.dofmap.pattern
+    Mf = Reduction(ip, ind, free, model.n_dof).matrix(model.mass_matrix())  # for the normalisation
+    rigid = None
+    if n_rigid:
+        rigid = _rigid_basis(model, model.e0, free, n_rigid, Mf)  # (n_free, n_rigid), M-orthonormal
+        lo, hi = K.getOwnershipRange()
+        space = []
+        for i in range(n_rigid):
+            v = K.createVecRight()
+            v.setArray(rigid[lo:hi, i])
+            space.append(v)
+        eps.setDeflationSpace(space)
+    eps.setDimensions(int(k))
+    eps.setTolerances(1e-12, 500)
+    eps.setFromOptions()
+    eps.solve()
+    nconv = eps.getConverged()
+    if nconv < k:
+        raise SolverError(f"SLEPc converged {nconv} of {k} modes")
+    vr = K.createVecRight()
+    lams, vecs = [], []
+    for i in range(int(k)):
+        lam = eps.getEigenpair(i, vr)
+        lams.append(lam.real)
+        vecs.append(np.concatenate(MPI.COMM_WORLD.allgather(vr.getArray().copy())))
+    order = np.argsort(lams)
+    lam = np.array(lams)[order]
+    V = np.array(vecs).T[:, order]
+    V /= np.sqrt(np.einsum("ij,ij->j", V, Mf @ V))  # phi^T M phi = 1
+    if n_rigid:
+        V = np.hstack([rigid, V])
+        lam = np.concatenate([np.zeros(n_rigid), lam])
+    shapes = np.zeros((model.n_dof, V.shape[1]))
+    shapes[free] = V
+    return ModalResult(model, lam, shapes, n_rigid, model.e0, _time.perf_counter() - t0)

@@ -26,11 +26,11 @@ def run_case(case, out, progress=None, backend=None):
     if backend == "petsc":
         from .. import petsc
         writer = petsc.rank() == 0
-        if kind != "static":
+        if kind == "dynamic":
             from ..errors import CaseError
-            raise CaseError(f"{case.get('_path')}: --backend petsc solves static analyses only")
+            raise CaseError(f"{case.get('_path')}: --backend petsc solves static and modal analyses only")
     if not writer:  # other MPI ranks take part in the solve and write nothing
-        _static(case, model, point_nodes, None, progress, backend)
+        (_static if kind == "static" else _modal)(case, model, point_nodes, None, progress, backend)
         return None
     os.makedirs(out, exist_ok=True)
     stage = tempfile.mkdtemp(prefix=".stage-", dir=out)
@@ -38,8 +38,8 @@ def run_case(case, out, progress=None, backend=None):
         summary = {"case": case.get("_path"), "title": case["title"], "analysis": kind,
                    "element": model.element.name, "elements": model.mesh.n_elements, "dofs": model.n_dof}
         t1 = time.perf_counter()
-        if kind == "static":
-            summary.update(_static(case, model, point_nodes, stage, progress, backend))
+        if kind in ("static", "modal"):
+            summary.update(_RUNNERS[kind](case, model, point_nodes, stage, progress, backend))
         else:
             summary.update(_RUNNERS[kind](case, model, point_nodes, stage, progress))
         summary["backend"] = backend or "serial"
@@ -86,11 +86,13 @@ def _static(case, model, nodes, stage, progress, backend=None):
     return out
 
 
-def _modal(case, model, nodes, stage, progress):
+def _modal(case, model, nodes, stage, progress, backend=None):
     from .. import plot
     from ..io.vtk import write_series
     a, o = case["analysis"], case["output"]
-    modal = model.solve_modes(a["modes"])
+    modal = model.solve_modes(a["modes"], backend=backend)
+    if stage is None:
+        return {}
     if progress:
         progress("modes")
     out = {"modes": modal.rows(), "rigid_body_modes": int(modal.n_rigid)}

@@ -27,6 +27,11 @@ def solve_modes(model, k=10, e=None, sigma=None, backend=None, tol=0.0):
         raise ValueError(f"k = {k!r}: must be a positive integer number of modes")
     if model.material.rho <= 0:
         raise ValueError("modal analysis needs a density: Material(..., rho > 0)")
+    if backend == "petsc":  # SLEPc on the distributed matrices (mpirun), optional
+        if e is not None:
+            raise SolverError("the PETSc back end computes modes about the initial configuration only")
+        from ..petsc import solve_modes_petsc
+        return solve_modes_petsc(model, k)
     t0 = time.perf_counter()
     e = model.e0 if e is None else np.asarray(e, dtype=float)
     n_rigid = free_rigid_modes(e, model.fixed_dofs)
