@@ -131,6 +131,26 @@ class PardisoFactorization(Factorization):
         self.free()
 
 
+class single_threaded_mkl:
+    """Context: MKL (PARDISO) on one thread in this thread. For many substitutions with one
+    factorisation (Lanczos) this measured faster than two threads; the whole life of the
+    factorisation must lie inside, since PARDISO must not change its thread count mid-way."""
+
+    def __enter__(self):
+        self._set = None
+        lib = os.environ.get("PYPARDISO_MKL_RT")
+        if _pypardiso is not None and lib:
+            import ctypes
+            self._set = getattr(ctypes.CDLL(lib), "MKL_Set_Num_Threads_Local", None)
+        self._previous = self._set(1) if self._set is not None else None
+        return self
+
+    def __exit__(self, *exc):
+        if self._set is not None:
+            self._set(self._previous)
+        return False
+
+
 def _new_pardiso(mtype):
     """A PARDISO handle with explicit parameters (nested dissection, tiny pivot perturbation
     so that a singular matrix is reported rather than regularised)."""

@@ -12,7 +12,7 @@ import scipy.sparse.linalg as spla
 
 from ..constraints import Reduction, free_rigid_modes, rigid_body_modes
 from ..errors import SolverError
-from .linear import factorize
+from .linear import factorize, single_threaded_mkl
 
 DENSE_LIMIT = 600  # free coordinates up to which a dense eigen-solver is used
 
@@ -48,7 +48,8 @@ def solve_modes(model, k=10, e=None, sigma=None, backend=None, tol=0.0):
     if len(free) <= DENSE_LIMIT:  # small models: a dense generalized eigh
         lam, V = sla.eigh(K.toarray(), M.toarray(), subset_by_index=[0, n_want - 1])
     else:
-        lam, V = _shift_invert(K, M, n_want, sigma, backend, tol)
+        with single_threaded_mkl():
+            lam, V = _shift_invert(K, M, n_want, sigma, backend, tol)
     V = _ritz(K, M, V)
     if n_rigid:
         Rb = _rigid_basis(model, e, free, n_rigid, M)
@@ -84,6 +85,9 @@ def _shift_invert(K, M, n_want, sigma, backend, tol):
         return spla.eigsh(K, k=n_want, M=M, sigma=sigma, which="LM", OPinv=op, ncv=ncv, tol=tol)
     except spla.ArpackNoConvergence as exc:
         raise SolverError(f"eigen-solver did not converge ({exc})") from None
+    finally:
+        if hasattr(lu, "free"):
+            lu.free()  # release PARDISO's memory while still single-threaded
 
 
 def _ritz(K, M, V):
