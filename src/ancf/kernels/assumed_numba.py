@@ -5,6 +5,8 @@ the NumPy path in :mod:`ancf.elements.assumed` (tested equal)."""
 import numba as nb
 import numpy as np
 
+from .green_numba import green_point
+
 _PAIRS = np.array([[0, 0], [1, 1], [2, 2], [1, 2], [0, 2], [0, 1]], dtype=np.int64)
 
 
@@ -41,26 +43,7 @@ def _kernel(u, B, R0, dV, D, dSq, J0q, dSt, J0t, N, c, G, eas, tangent, f, K, W)
         F = np.empty((3, 3))
         H = np.empty((3, 3))
         for q in range(nq):
-            for cc in range(3):
-                for j in range(3):
-                    acc = 0.0
-                    for k in range(16):
-                        acc += u[el, k, cc] * B[el, q, k, j]
-                    H[cc, j] = acc
-                    F[cc, j] = R0[el, q, cc, j] + acc
-            for I in range(6):
-                i = pairs[I, 0]
-                j = pairs[I, 1]
-                s = 0.0
-                for cc in range(3):
-                    s += R0[el, q, cc, i] * H[cc, j] + H[cc, i] * R0[el, q, cc, j] + H[cc, i] * H[cc, j]
-                Eq[q, I] = 0.5 * s if i == j else s
-                for k in range(16):
-                    for cc in range(3):
-                        if i == j:
-                            dEq[q, I, 3 * k + cc] = B[el, q, k, i] * F[cc, i]
-                        else:
-                            dEq[q, I, 3 * k + cc] = B[el, q, k, i] * F[cc, j] + B[el, q, k, j] * F[cc, i]
+            green_point(u, B, R0, el, q, H, F, Eq[q], dEq[q])
             # the quadrature point's own covariant shears, replaced by the tied ones
             for cc in range(3):
                 for a in range(3):

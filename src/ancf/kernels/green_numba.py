@@ -9,6 +9,34 @@ import numpy as np
 _PAIRS = np.array([[0, 0], [1, 1], [2, 2], [1, 2], [0, 2], [0, 1]], dtype=np.int64)
 
 
+@nb.njit(inline="always")
+def green_point(u, B, R0, el, q, H, F, E, dE):
+    """At quadrature point q of element el: H = du/dX, F = R + H, the Voigt Green strain E (6)
+    from the displacement gradient (Eq. 12) and its variation dE (6, 48)."""
+    pairs = _PAIRS
+    for c in range(3):
+        for j in range(3):
+            acc = 0.0
+            for k in range(16):
+                acc += u[el, k, c] * B[el, q, k, j]
+            H[c, j] = acc
+            F[c, j] = R0[el, q, c, j] + acc
+    for I in range(6):
+        i = pairs[I, 0]
+        j = pairs[I, 1]
+        a = 0.0
+        for c in range(3):
+            a += R0[el, q, c, i] * H[c, j] + H[c, i] * R0[el, q, c, j] + H[c, i] * H[c, j]
+        E[I] = 0.5 * a if i == j else a
+        for k in range(16):
+            for c in range(3):
+                if i == j:
+                    dE[I, 3 * k + c] = B[el, q, k, i] * F[c, i]
+                else:
+                    dE[I, 3 * k + c] = B[el, q, k, i] * F[c, j] + B[el, q, k, j] * F[c, i]
+
+
+
 @nb.njit(parallel=True, fastmath=False, cache=True)
 def _kernel(u, B, R0, dV, D, tangent, f, K, W):
     ne, nq = dV.shape
@@ -24,20 +52,7 @@ def _kernel(u, B, R0, dV, D, tangent, f, K, W):
         ST = np.empty((3, 3))
         BS = np.empty((16, 3))
         for q in range(nq):
-            for c in range(3):
-                for j in range(3):
-                    acc = 0.0
-                    for k in range(16):
-                        acc += u[el, k, c] * B[el, q, k, j]
-                    H[c, j] = acc
-                    F[c, j] = R0[el, q, c, j] + acc
-            for I in range(6):
-                i = pairs[I, 0]
-                j = pairs[I, 1]
-                a = 0.0
-                for c in range(3):
-                    a += R0[el, q, c, i] * H[c, j] + H[c, i] * R0[el, q, c, j] + H[c, i] * H[c, j]
-                E[I] = 0.5 * a if i == j else a
+            green_point(u, B, R0, el, q, H, F, E, dE)
             w = dV[el, q]
             energy = 0.0
             for I in range(6):
@@ -47,15 +62,6 @@ def _kernel(u, B, R0, dV, D, tangent, f, K, W):
                 S[I] = acc
                 energy += acc * E[I]
             W[el] += 0.5 * energy * w
-            for I in range(6):
-                i = pairs[I, 0]
-                j = pairs[I, 1]
-                for k in range(16):
-                    for c in range(3):
-                        if i == j:
-                            dE[I, 3 * k + c] = B[el, q, k, i] * F[c, i]
-                        else:
-                            dE[I, 3 * k + c] = B[el, q, k, i] * F[c, j] + B[el, q, k, j] * F[c, i]
             for m in range(48):
                 acc = 0.0
                 for I in range(6):
