@@ -5,9 +5,8 @@ the NumPy path in :mod:`ancf.elements.assumed` (tested equal)."""
 import numba as nb
 import numpy as np
 
-from .green_numba import green_point
+from .green_numba import finish_tangent, green_point, point_tangent
 
-_PAIRS = np.array([[0, 0], [1, 1], [2, 2], [1, 2], [0, 2], [0, 1]], dtype=np.int64)
 
 
 @nb.njit(parallel=True, cache=True)
@@ -15,7 +14,6 @@ def _kernel(u, B, R0, dV, D, dSq, J0q, dSt, J0t, N, c, G, eas, tangent, f, K, W)
     ne, nq = dV.shape
     nt = dSt.shape[1]
     na = G.shape[1]
-    pairs = _PAIRS
     for el in nb.prange(ne):
         # covariant transverse shears at the tying points: values and variations
         vt = np.zeros((2, nt))
@@ -110,37 +108,11 @@ def _kernel(u, B, R0, dV, D, dSq, J0q, dSt, J0t, N, c, G, eas, tangent, f, K, W)
                 f[el, m] += acc
             if not tangent:
                 continue
-            for I in range(6):
-                for m in range(48):
-                    acc = 0.0
-                    for J in range(6):
-                        acc += D[I, J] * dEq[q, J, m]
-                    CA[I, m] = acc * w
-            for a in range(48):
-                for b in range(a, 48):
-                    acc = 0.0
-                    for I in range(6):
-                        acc += dEq[q, I, a] * CA[I, b]
-                    K[el, a, b] += acc
+            point_tangent(B, el, q, dEq[q], D, w, S, K, Kg, CA, ST, BS)
             if eas:
                 for m in range(48):
                     for a in range(na):
                         Kea[m, a] += CA[2, m] * G[q, a]
-            for I in range(6):
-                ST[pairs[I, 0], pairs[I, 1]] = S[I]
-                ST[pairs[I, 1], pairs[I, 0]] = S[I]
-            for k in range(16):
-                for j in range(3):
-                    acc = 0.0
-                    for i in range(3):
-                        acc += B[el, q, k, i] * ST[i, j]
-                    BS[k, j] = acc
-            for k in range(16):
-                for m in range(k, 16):
-                    acc = 0.0
-                    for j in range(3):
-                        acc += BS[k, j] * B[el, q, m, j]
-                    Kg[k, m] += acc
             for a in range(2):
                 sa = 0.0
                 for I in range(6):
@@ -160,11 +132,6 @@ def _kernel(u, B, R0, dV, D, dSq, J0q, dSt, J0t, N, c, G, eas, tangent, f, K, W)
                 for k in range(16):
                     for m in range(k, 16):
                         Kg[k, m] += 0.5 * wt * (dSt[el, t, k, a] * dSt[el, t, m, 2] + dSt[el, t, k, 2] * dSt[el, t, m, a])
-        for k in range(16):
-            for m in range(k, 16):
-                g = Kg[k, m]
-                for cc in range(3):
-                    K[el, 3 * k + cc, 3 * m + cc] += g
         if eas:
             X = np.linalg.solve(Kaa, Kea.T.copy())  # (na, 48)
             for a in range(48):
@@ -173,9 +140,7 @@ def _kernel(u, B, R0, dV, D, dSq, J0q, dSt, J0t, N, c, G, eas, tangent, f, K, W)
                     for i in range(na):
                         acc += Kea[a, i] * X[i, b]
                     K[el, a, b] -= acc
-        for a in range(48):
-            for b in range(a + 1, 48):
-                K[el, b, a] = K[el, a, b]
+        finish_tangent(K, Kg, el)
 
 
 def assumed_response(tables, data, c, e_el, D, G, eas, tangent=True):

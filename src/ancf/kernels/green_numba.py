@@ -37,6 +37,54 @@ def green_point(u, B, R0, el, q, H, F, E, dE):
 
 
 
+@nb.njit(inline="always")
+def point_tangent(B, el, q, dE, D, w, S_w, K, Kg, CA, ST, BS):
+    """Add one quadrature point's material tangent dE^T D dE w (upper triangle of K[el]) and its
+    geometric part dS/dX S dS/dX^T (upper triangle of Kg); S_w is the weighted stress."""
+    pairs = _PAIRS
+    for I in range(6):
+        for m in range(48):
+            acc = 0.0
+            for J in range(6):
+                acc += D[I, J] * dE[J, m]
+            CA[I, m] = acc * w
+    for a in range(48):
+        for b in range(a, 48):
+            acc = 0.0
+            for I in range(6):
+                acc += dE[I, a] * CA[I, b]
+            K[el, a, b] += acc
+    for I in range(6):
+        ST[pairs[I, 0], pairs[I, 1]] = S_w[I]
+        ST[pairs[I, 1], pairs[I, 0]] = S_w[I]
+    for k in range(16):
+        for j in range(3):
+            acc = 0.0
+            for i in range(3):
+                acc += B[el, q, k, i] * ST[i, j]
+            BS[k, j] = acc
+    for k in range(16):
+        for m in range(k, 16):
+            acc = 0.0
+            for j in range(3):
+                acc += BS[k, j] * B[el, q, m, j]
+            Kg[k, m] += acc
+
+
+@nb.njit(inline="always")
+def finish_tangent(K, Kg, el):
+    """K[el] += Kg (x) I_3, then mirror the upper triangle."""
+    for k in range(16):
+        for m in range(k, 16):
+            g = Kg[k, m]
+            for c in range(3):
+                K[el, 3 * k + c, 3 * m + c] += g
+    for a in range(48):
+        for b in range(a + 1, 48):
+            K[el, b, a] = K[el, a, b]
+
+
+
 @nb.njit(parallel=True, fastmath=False, cache=True)
 def _kernel(u, B, R0, dV, D, tangent, f, K, W):
     ne, nq = dV.shape
@@ -62,49 +110,17 @@ def _kernel(u, B, R0, dV, D, tangent, f, K, W):
                 S[I] = acc
                 energy += acc * E[I]
             W[el] += 0.5 * energy * w
+            for I in range(6):
+                S[I] *= w
             for m in range(48):
                 acc = 0.0
                 for I in range(6):
                     acc += S[I] * dE[I, m]
-                f[el, m] += acc * w
-            if not tangent:
-                continue
-            for I in range(6):
-                for m in range(48):
-                    acc = 0.0
-                    for J in range(6):
-                        acc += D[I, J] * dE[J, m]
-                    CA[I, m] = acc * w
-            for a in range(48):
-                for b in range(a, 48):
-                    acc = 0.0
-                    for I in range(6):
-                        acc += dE[I, a] * CA[I, b]
-                    K[el, a, b] += acc
-            for I in range(6):
-                ST[pairs[I, 0], pairs[I, 1]] = S[I] * w
-                ST[pairs[I, 1], pairs[I, 0]] = S[I] * w
-            for k in range(16):
-                for j in range(3):
-                    acc = 0.0
-                    for i in range(3):
-                        acc += B[el, q, k, i] * ST[i, j]
-                    BS[k, j] = acc
-            for k in range(16):
-                for m in range(k, 16):
-                    acc = 0.0
-                    for j in range(3):
-                        acc += BS[k, j] * B[el, q, m, j]
-                    Kg[k, m] += acc
+                f[el, m] += acc
+            if tangent:
+                point_tangent(B, el, q, dE, D, w, S, K, Kg, CA, ST, BS)
         if tangent:
-            for k in range(16):
-                for m in range(k, 16):
-                    g = Kg[k, m]
-                    for c in range(3):
-                        K[el, 3 * k + c, 3 * m + c] += g
-            for a in range(48):
-                for b in range(a + 1, 48):
-                    K[el, b, a] = K[el, a, b]
+            finish_tangent(K, Kg, el)
 
 
 def green_response(tables, e_el, D, tangent=True):
