@@ -9,6 +9,27 @@ from .green_numba import finish_tangent, green_point, point_tangent
 
 
 
+@nb.njit(inline="always")
+def covariant_shear(u, dS, J0, el, p, h, val, var):
+    """Covariant transverse shears E_a-zeta (a = xi, eta) at point p of element el, without
+    cancellation: val (2) and their variations var (2, 48); h is scratch (3, 3)."""
+    for cc in range(3):
+        for a in range(3):
+            acc = 0.0
+            for k in range(16):
+                acc += u[el, k, cc] * dS[el, p, k, a]
+            h[cc, a] = acc
+    for a in range(2):
+        s = 0.0
+        for cc in range(3):
+            s += J0[el, p, cc, a] * h[cc, 2] + h[cc, a] * J0[el, p, cc, 2] + h[cc, a] * h[cc, 2]
+        val[a] = 0.5 * s
+        for k in range(16):
+            for cc in range(3):
+                var[a, 3 * k + cc] = 0.5 * (dS[el, p, k, a] * (J0[el, p, cc, 2] + h[cc, 2])
+                                            + dS[el, p, k, 2] * (J0[el, p, cc, a] + h[cc, a]))
+
+
 @nb.njit(parallel=True, cache=True)
 def _kernel(u, B, R0, dV, D, dSq, J0q, dSt, J0t, N, c, G, eas, tangent, f, K, W):
     ne, nq = dV.shape
@@ -16,57 +37,33 @@ def _kernel(u, B, R0, dV, D, dSq, J0q, dSt, J0t, N, c, G, eas, tangent, f, K, W)
     na = G.shape[1]
     for el in nb.prange(ne):
         # covariant transverse shears at the tying points: values and variations
-        vt = np.zeros((2, nt))
-        dt = np.zeros((2, nt, 48))
+        vt = np.zeros((nt, 2))
+        dt = np.zeros((nt, 2, 48))
         h = np.empty((3, 3))
         for t in range(nt):
-            for cc in range(3):
-                for a in range(3):
-                    acc = 0.0
-                    for k in range(16):
-                        acc += u[el, k, cc] * dSt[el, t, k, a]
-                    h[cc, a] = acc
-            for a in range(2):
-                s = 0.0
-                for cc in range(3):
-                    s += J0t[el, t, cc, a] * h[cc, 2] + h[cc, a] * J0t[el, t, cc, 2] + h[cc, a] * h[cc, 2]
-                vt[a, t] = 0.5 * s
-                for k in range(16):
-                    for cc in range(3):
-                        ga2 = J0t[el, t, cc, 2] + h[cc, 2]
-                        gaa = J0t[el, t, cc, a] + h[cc, a]
-                        dt[a, t, 3 * k + cc] = 0.5 * (dSt[el, t, k, a] * ga2 + dSt[el, t, k, 2] * gaa)
+            covariant_shear(u, dSt, J0t, el, t, h, vt[t], dt[t])
         Eq = np.empty((nq, 6))
         dEq = np.empty((nq, 6, 48))
         F = np.empty((3, 3))
         H = np.empty((3, 3))
+        vq = np.empty(2)
+        dq = np.empty((2, 48))
         for q in range(nq):
             green_point(u, B, R0, el, q, H, F, Eq[q], dEq[q])
             # the quadrature point's own covariant shears, replaced by the tied ones
-            for cc in range(3):
-                for a in range(3):
-                    acc = 0.0
-                    for k in range(16):
-                        acc += u[el, k, cc] * dSq[el, q, k, a]
-                    h[cc, a] = acc
+            covariant_shear(u, dSq, J0q, el, q, h, vq, dq)
             for a in range(2):
-                s = 0.0
-                for cc in range(3):
-                    s += J0q[el, q, cc, a] * h[cc, 2] + h[cc, a] * J0q[el, q, cc, 2] + h[cc, a] * h[cc, 2]
-                delta = -0.5 * s
+                delta = -vq[a]
                 for t in range(nt):
-                    delta += N[a, q, t] * vt[a, t]
+                    delta += N[a, q, t] * vt[t, a]
                 for I in range(6):
                     Eq[q, I] += c[el, a, q, I] * delta
-                for k in range(16):
-                    for cc in range(3):
-                        m = 3 * k + cc
-                        dd = -0.5 * (dSq[el, q, k, a] * (J0q[el, q, cc, 2] + h[cc, 2])
-                                     + dSq[el, q, k, 2] * (J0q[el, q, cc, a] + h[cc, a]))
-                        for t in range(nt):
-                            dd += N[a, q, t] * dt[a, t, m]
-                        for I in range(6):
-                            dEq[q, I, m] += c[el, a, q, I] * dd
+                for m in range(48):
+                    dd = -dq[a, m]
+                    for t in range(nt):
+                        dd += N[a, q, t] * dt[t, a, m]
+                    for I in range(6):
+                        dEq[q, I, m] += c[el, a, q, I] * dd
         # enhanced thickness strain, condensed exactly
         alpha = np.zeros(na)
         Kaa = np.zeros((na, na))
