@@ -11,6 +11,8 @@ import time
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from timing import best_of  # noqa: E402
 
 
 def timed(fn, *a, **k):
@@ -22,12 +24,12 @@ def timed(fn, *a, **k):
 def peak_gflops(n=3000):
     A = np.random.default_rng(0).random((n, n))
     A @ A
-    _, t = timed(np.matmul, A, A)
-    return 2 * n**3 / t / 1e9
+    return 2 * n**3 / best_of(lambda: A @ A) / 1e9
 
 
 def kernel_flops(n_el, nq=32):
-    """Floating-point operations of one Green-strain F_e + K_t evaluation (fused kernel)."""
+    """Floating-point operations of one Green-strain F_e + K_t evaluation (fused kernel), per point:
+    material tangent (upper half), D dE, geometric tangent, F_e, displacement gradient."""
     per_qp = 48 * 48 / 2 * 6 * 2 + 6 * 48 * 6 * 2 + 16 * 16 / 2 * 3 * 2 + 6 * 48 * 2 + 3 * 3 * 16 * 2 * 2
     return n_el * nq * per_qp
 
@@ -43,8 +45,8 @@ def main():
     e = model.e0 + 1e-4 * np.random.default_rng(1).standard_normal(model.n_dof)
     e_el = model.dofmap.gather(e)
     model.element.response(model.tables, e_el, model.D, True)
-    _, t_fk = timed(model.element.response, model.tables, e_el, model.D, True)
-    _, t_f = timed(model.element.response, model.tables, e_el, model.D, False)
+    t_fk = best_of(lambda: model.element.response(model.tables, e_el, model.D, True), repeat=5)
+    t_f = best_of(lambda: model.element.response(model.tables, e_el, model.D, False), repeat=5)
     out["kernel"] = {"elements": mesh.n_elements, "force_tangent_s": t_fk, "force_s": t_f,
                      "elements_per_s": mesh.n_elements / t_fk, "gflops": kernel_flops(mesh.n_elements) / t_fk / 1e9}
     out["kernel"]["fraction_of_peak"] = out["kernel"]["gflops"] / out["peak_gflops"]

@@ -5,7 +5,7 @@ the NumPy path in :mod:`ancf.elements.assumed` (tested equal)."""
 import numba as nb
 import numpy as np
 
-from .green_numba import finish_tangent, gradient, green_point, point_tangent
+from .green_numba import FMA, finish_tangent, gradient, green_point, point_tangent
 
 
 
@@ -25,7 +25,7 @@ def covariant_shear(u, dS, J0, el, p, h, val, var):
                                             + dS[el, p, k, 2] * (J0[el, p, cc, a] + h[cc, a]))
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(parallel=True, fastmath=FMA, cache=True)
 def _kernel(u, B, R0, dV, D, dSq, J0q, dSt, J0t, N, c, G, eas, tangent, f, K, W):
     ne, nq = dV.shape
     nt = dSt.shape[1]

@@ -6,6 +6,9 @@ to :meth:`ancf.elements.base.ElementVariant.response` with the default strain.
 import numba as nb
 import numpy as np
 
+#: Fused multiply-add only: a*b + c in one rounding, no reordering of sums (IEEE otherwise).
+FMA = {"contract"}
+
 _PAIRS = np.array([[0, 0], [1, 1], [2, 2], [1, 2], [0, 2], [0, 1]], dtype=np.int64)
 
 
@@ -48,8 +51,9 @@ def green_point(u, B, R0, el, q, H, F, E, dE):
 
 @nb.njit(inline="always")
 def point_tangent(B, el, q, dE, D, w, S_w, K, Kg, CA, ST, BS):
-    """Add one quadrature point's material tangent dE^T D dE w (upper triangle of K[el]) and its
-    geometric part dS/dX S dS/dX^T (upper triangle of Kg); S_w is the weighted stress."""
+    """Add one quadrature point's material tangent dE^T D dE w (upper triangle of K[el], plus a few
+    entries just below the diagonal that finish_tangent overwrites) and its geometric part
+    dS/dX S dS/dX^T (upper triangle of Kg); S_w is the weighted stress."""
     pairs = _PAIRS
     for I in range(6):
         for m in range(48):
@@ -57,12 +61,13 @@ def point_tangent(B, el, q, dE, D, w, S_w, K, Kg, CA, ST, BS):
             for J in range(6):
                 acc += D[I, J] * dE[J, m]
             CA[I, m] = acc * w
-    for a in range(48):
+    for a in range(0, 48, 4):  # four rows at a time: each CA[:, b] is loaded once for all four
         for b in range(a, 48):
-            acc = 0.0
-            for I in range(6):
-                acc += dE[I, a] * CA[I, b]
-            K[el, a, b] += acc
+            for r in range(4):
+                acc = 0.0
+                for I in range(6):
+                    acc += dE[I, a + r] * CA[I, b]
+                K[el, a + r, b] += acc
     for I in range(6):
         ST[pairs[I, 0], pairs[I, 1]] = S_w[I]
         ST[pairs[I, 1], pairs[I, 0]] = S_w[I]
@@ -94,7 +99,7 @@ def finish_tangent(K, Kg, el):
 
 
 
-@nb.njit(parallel=True, fastmath=False, cache=True)
+@nb.njit(parallel=True, fastmath=FMA, cache=True)
 def _kernel(u, B, R0, dV, D, tangent, f, K, W):
     ne, nq = dV.shape
     pairs = _PAIRS
@@ -144,7 +149,7 @@ def green_response(tables, e_el, D, tangent=True):
     return f.reshape(ne, 16, 3), (K if tangent else None), W
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(parallel=True, fastmath=FMA, cache=True)
 def _algorithmic_kernel(ua, ub, B, R0, dV, D, f):
     ne, nq = dV.shape
     pairs = _PAIRS
