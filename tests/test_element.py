@@ -1,6 +1,7 @@
 """One element and small meshes: mass, rigid-body invariance, zero modes, exact tangent."""
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from conftest import STEEL, distorted_2x2, random_deformation
 
 import ancf
@@ -150,3 +151,30 @@ def test_compiled_kernel_equals_the_numpy_reference(element):
     np.testing.assert_allclose(f1, f2, atol=1e-12 * np.abs(f2).max())
     np.testing.assert_allclose(K1, K2, atol=1e-12 * np.abs(K2).max())
     np.testing.assert_allclose(W1, W2, rtol=1e-12)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_fixed_pattern_assembly_equals_an_independent_coo_sum(compiled, monkeypatch):
+    """Scatter of element matrices (and of K16 (x) I_3) into the fixed CSR pattern vs scipy's
+    COO sum of the same entries, on an irregular mesh; both the compiled and the NumPy path
+    (pattern and scatter)."""
+    from ancf import assembly
+    if not compiled:
+        monkeypatch.setattr(assembly, "scatter_blocks", None)
+        monkeypatch.setattr(assembly, "scatter_kron3", None)
+        monkeypatch.setattr(assembly, "fill_indices", None)
+    elif assembly.scatter_blocks is None:
+        pytest.skip("numba not installed")
+    mesh = ancf.rectangle(1.0, 0.6, 3, 2, 0.01)
+    mesh = mesh.subset([4, 0, 5, 2, 1, 3])  # elements in no particular order
+    dm = assembly.DofMap(mesh)
+    rng = np.random.default_rng(3)
+    K_el = rng.standard_normal((mesh.n_elements, 48, 48))
+    rows = np.repeat(dm.dofs, 48, axis=1).ravel()
+    cols = np.tile(dm.dofs, (1, 48)).ravel()
+    ref = sp.coo_matrix((K_el.ravel(), (rows, cols)), shape=(mesh.n_dof,) * 2).toarray()
+    assert np.abs(dm.scatter_matrix(K_el).toarray() - ref).max() < 1e-12
+    K16 = rng.standard_normal((mesh.n_elements, 16, 16))
+    kron = np.einsum("ekm,cd->ekcmd", K16, np.eye(3)).reshape(-1, 48, 48)
+    ref = sp.coo_matrix((kron.ravel(), (rows, cols)), shape=(mesh.n_dof,) * 2).toarray()
+    assert np.abs(dm.block_matrix(K16).toarray() - ref).max() < 1e-12

@@ -113,3 +113,22 @@ def test_block_lanczos_agrees_with_arpack(fix):
     # M-orthonormal bases of the same space: the cross Gram matrix is orthogonal (up to repeats)
     C = a.shapes[:, el].T @ (M @ b.shapes[:, el])
     np.testing.assert_allclose(np.linalg.svd(C, compute_uv=False), 1.0, atol=1e-7)
+
+
+def test_modes_past_a_stability_limit_have_a_negative_eigenvalue():
+    """A clamped strip under twice its Euler load, straight: K_t(e) is indefinite, so the lowest
+    mode has omega^2 < 0 (reported as a negative omega). Below the shift, K - sigma M is not
+    positive definite: the Cholesky attempt fails and the LDL^T takes over; the block Lanczos
+    must pick the mode below the shift as ARPACK does (> DENSE_LIMIT free coordinates)."""
+    L, b, H, E = 1.0, 0.1, 0.01, 210e9
+    mesh = ancf.rectangle(L, b, 24, 2, H)
+    model = ancf.Model(mesh, ancf.Material(E, 0.0, 7850.0))
+    model.fix(mesh.edge("x0"), "all")
+    P_cr = np.pi**2 * E * (b * H**3 / 12) / (4 * L**2)
+    for k in mesh.edge("x1"):
+        model.add_point_force(k, (-2 * P_cr / 3, 0, 0))
+    e = model.solve_static().e
+    block = model.solve_modes(2, e=e)
+    arpack = model.solve_modes(2, e=e, method="arpack")
+    assert block.omega[0] < 0 < block.omega[1]
+    np.testing.assert_allclose(block.omega, arpack.omega, rtol=1e-8)

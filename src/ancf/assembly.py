@@ -1,11 +1,16 @@
 """Degree-of-freedom map, gather/scatter and the CSR pattern, built once per mesh.
 
 The global matrix is stored in CSR with 12 x 12 node blocks: the pattern and the map from
-every element-matrix entry to its slot in ``data`` are computed once, and re-assembly only
-writes values (a single ``bincount``).
+every element-matrix row and node block to its place in ``data`` are computed once, and
+re-assembly only writes values (a compiled scatter, or one ``bincount`` without numba).
 """
 import numpy as np
 import scipy.sparse as sp
+
+try:
+    from .kernels.scatter_numba import fill_indices, scatter_blocks, scatter_kron3
+except ImportError:  # pragma: no cover - depends on the installation
+    fill_indices = scatter_blocks = scatter_kron3 = None
 
 
 #: elements per block where a model is processed in pieces (loads of large models, PETSc ranks)
@@ -54,38 +59,53 @@ class DofMap:
         row_ptr = (144 * node_ptr[:-1, None] + 12 * deg[:, None] * np.arange(12)).ravel()
         indptr = np.append(row_ptr, 144 * node_ptr[-1])
         p_local = np.arange(len(key)) - node_ptr[ni]  # position of block within its node row
-        cols_block = 12 * nj[:, None] + np.arange(12)  # (blocks, 12)
-        indices = np.empty(144 * len(key), dtype=np.int64)
-        rows_of_block = np.repeat(np.arange(n_nodes), deg)
-        for r in range(12):
-            start = (row_ptr.reshape(n_nodes, 12)[rows_of_block, r] + 12 * p_local)[:, None] + np.arange(12)
-            indices[start] = cols_block
-        # element entry (e, a, r, b, c) -> data slot
+        index_type = np.int32 if 144 * len(key) < 2**31 else np.int64
+        indices = np.empty(144 * len(key), dtype=index_type)
+        if fill_indices is not None:
+            fill_indices(node_ptr, nj.astype(index_type), indices)
+        else:
+            cols_block = (12 * nj[:, None] + np.arange(12)).astype(index_type)  # (blocks, 12)
+            rows_of_block = np.repeat(np.arange(n_nodes), deg)
+            for r in range(12):
+                start = (row_ptr.reshape(n_nodes, 12)[rows_of_block, r] + 12 * p_local)[:, None] + np.arange(12)
+                indices[start] = cols_block
+        # element row (e, a, r) and node block b -> data index of the block's first column
         blk = np.searchsorted(key, (el[:, :, None] * n_nodes + el[:, None, :]).ravel()).reshape(-1, 4, 4)
         pos_b = p_local[blk]  # (e, 4, 4)
         base = row_ptr.reshape(n_nodes, 12)[el]  # (e, 4 a, 12 r)
-        deg_e = deg[el]  # (e, 4)
-        slot = (base[:, :, :, None, None] + 12 * pos_b[:, :, None, :, None]
-                + np.arange(12)[None, None, None, None, :])  # (e, a, r, b, c)
-        del deg_e
-        self._pattern = (indptr, indices.astype(np.int32 if len(indices) < 2**31 else np.int64),
-                         slot.reshape(len(el), 48, 48))
+        bslot = base[:, :, :, None] + 12 * pos_b[:, :, None, :]  # (e, a, r, b)
+        self._pattern = (indptr, indices, bslot)
 
     @property
     def pattern(self):
-        """(indptr, indices, slot) of the global CSR matrix; slot (e, 48, 48) -> data index."""
+        """(indptr, indices, bslot) of the global CSR matrix; entry (12 a + r, 12 b + c) of element
+        e sits at data index bslot[e, a, r, b] + c. Shape of bslot: (e, 4, 12, 4)."""
         if self._pattern is None:
             self._build_pattern()
         return self._pattern
 
+    def _csr(self, data):
+        indptr, indices, _ = self.pattern
+        return sp.csr_matrix((data, indices, indptr), shape=(self.n_dof, self.n_dof))
+
     def scatter_matrix(self, K_el):
         """Assemble element matrices (e, 48, 48) into a global CSR matrix (n_dof x n_dof)."""
-        indptr, indices, slot = self.pattern
-        data = np.bincount(slot.ravel(), weights=np.asarray(K_el).ravel(), minlength=len(indices))
-        return sp.csr_matrix((data, indices, indptr), shape=(self.n_dof, self.n_dof))
+        _, indices, bslot = self.pattern
+        K_el = np.ascontiguousarray(K_el, dtype=float)
+        if scatter_blocks is None:
+            slot = bslot[..., None] + np.arange(12)  # (e, a, r, b, c)
+            return self._csr(np.bincount(slot.ravel(), weights=K_el.ravel(), minlength=len(indices)))
+        data = np.zeros(len(indices))
+        scatter_blocks(bslot, K_el, data)
+        return self._csr(data)
 
     def block_matrix(self, K16):
         """Assemble (e, 16, 16) matrices that act as K16 (x) I_3 (the mass matrix)."""
+        K16 = np.ascontiguousarray(K16, dtype=float)
+        if scatter_kron3 is not None:
+            data = np.zeros(len(self.pattern[1]))
+            scatter_kron3(self.pattern[2], K16, data)
+            return self._csr(data)
         ne = len(K16)
         K = np.zeros((ne, 16, 3, 16, 3))
         for c in range(3):

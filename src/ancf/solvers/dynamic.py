@@ -178,11 +178,11 @@ def integrate(model, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=
         v = np.zeros(model.n_dof) if v_init is None else np.asarray(v_init, dtype=float).copy()
         xc, vc, _ = sys_.constrained(0.0)
         e[sys_.fixed], v[sys_.fixed] = xc, vc
-        a = _acceleration(sys_, t, e, v, factorize(sys_.M_ff, backend))
+        a = _acceleration(sys_, t, e, v, factorize(sys_.M_ff, backend, definite=True))
         step, W_ext, W_diss = 0, 0.0, 0.0
         hist.record(t, e, v, W_ext, W_diss, sys_)
     stepper = _STEPPERS[method]
-    ctx = {"lu_M": None if method.startswith("gen") or method == "hht" else factorize(sys_.M_ff, backend),
+    ctx = {"lu_M": None if method.startswith("gen") or method == "hht" else factorize(sys_.M_ff, backend, definite=True),
            "params": alpha_parameters(method, rho_inf) if method in ("generalized-alpha", "hht") else None,
            "newton_tol": newton_tol, "max_iter": max_iter, "max_cuts": max_cuts, "newton": newton,
            "lu": None, "lu_h": None}
@@ -381,7 +381,7 @@ def stable_step(model, iterations=60, seed=0):
     indptr, indices, _ = model.dofmap.pattern
     red = Reduction(indptr, indices, free, model.n_dof)
     K = red.matrix(model.stiffness_matrix())
-    lu = factorize(red.matrix(model.mass_matrix()))
+    lu = factorize(red.matrix(model.mass_matrix()), definite=True)
     x = np.random.default_rng(seed).standard_normal(len(free))
     lam = 0.0
     for _ in range(iterations):

@@ -92,6 +92,15 @@ def _shifted(K, M, sigma):
     return A
 
 
+def _factorize_shifted(A, backend):
+    """K - sigma M (sigma < 0): Cholesky while K is positive semi-definite, LDL^T otherwise
+    (a prestressed tangent past a stability limit)."""
+    try:
+        return factorize(A, backend, definite=True)
+    except SolverError:
+        return factorize(A, backend)
+
+
 def _default_shift(K, M):
     """A shift well below omega_1^2 but far above round-off of the rigid-body pivots."""
     ratio = K.diagonal() / np.maximum(M.diagonal(), 1e-300)
@@ -110,7 +119,7 @@ def _block_lanczos(K, M, k, Rb, sigma=None, backend=None, tol=0.0, block=None, m
     n = K.shape[0]
     sigma = _default_shift(K, M) if sigma is None else sigma
     A = _shifted(K, M, sigma)
-    lu = factorize(A, backend)
+    lu = _factorize_shifted(A, backend)
     M = M.copy()
     M.eliminate_zeros()  # the assembled 12 x 12 node blocks of M are two-thirds zeros
     b = block or max(8, min(k + 4, 32))
@@ -155,7 +164,10 @@ def _block_lanczos(K, M, k, Rb, sigma=None, backend=None, tol=0.0, block=None, m
             if m >= k + b and m >= next_check:
                 T = MQ[:, :m].T @ OPQ[:, :m]  # Rayleigh-Ritz on OP (well conditioned, unlike Q^T K Q)
                 nu, S = np.linalg.eigh(0.5 * (T + T.T))
-                nu, S = nu[::-1][:k], S[:, ::-1][:, :k]  # largest 1 / (lam - sigma)
+                # largest |1 / (lam - sigma)|, as ARPACK's "LM": negative ones are modes below the
+                # shift (a prestressed tangent past a stability limit), the lowest of all
+                pick = np.argsort(-np.abs(nu), kind="stable")[:k]
+                nu, S = nu[pick], S[:, pick]
                 Y = Q[:, :m] @ S
                 R = deflate(OPQ[:, :m] @ S) - Y * nu  # residual of the (deflated) shift-inverted problem
                 res = np.sqrt(np.einsum("ij,ij->j", R, M @ R)) / np.abs(nu)
@@ -178,7 +190,7 @@ def _shift_invert(K, M, n_want, sigma, backend, tol):
     if sigma is None:
         sigma = _default_shift(K, M)
     A = _shifted(K, M, sigma)
-    lu = factorize(A, backend)
+    lu = _factorize_shifted(A, backend)
     M = M.copy()
     M.eliminate_zeros()  # the assembled 12 x 12 node blocks of M are two-thirds zeros
     op = spla.LinearOperator(A.shape, matvec=lu.solve, dtype=float)
