@@ -178,3 +178,24 @@ def test_fixed_pattern_assembly_equals_an_independent_coo_sum(compiled, monkeypa
     kron = np.einsum("ekm,cd->ekcmd", K16, np.eye(3)).reshape(-1, 48, 48)
     ref = sp.coo_matrix((kron.ravel(), (rows, cols)), shape=(mesh.n_dof,) * 2).toarray()
     assert np.abs(dm.block_matrix(K16).toarray() - ref).max() < 1e-12
+
+
+def test_compiled_tables_equal_the_numpy_tables_on_a_curved_distorted_mesh(monkeypatch):
+    """Quadrature tables (shape functions with nodal scaling, d rbar/d xi, frame, dS/dX, F at e0,
+    volume weights) from the compiled builder and from the NumPy code, on a distorted mesh
+    bent into a shell z = 0.3 x^2 (gradients r_x tilted to match)."""
+    from ancf import basis
+    if basis.build_tables is None:
+        pytest.skip("numba not installed")
+    mesh = distorted_2x2()
+    x = mesh.e0[:, 0, 0].copy()
+    mesh.e0[:, 0, 2] = 0.3 * x**2
+    mesh.e0[:, 1, 2] = 0.6 * x
+    monkeypatch.setattr(basis, "COMPILED", True)
+    a = basis.Tables(mesh)
+    monkeypatch.setattr(basis, "COMPILED", False)
+    b = basis.Tables(mesh)
+    assert np.ptp(a.R[..., 2, 2]) > 0.1  # the frame really turns over the shell
+    for name in ("S", "dS", "J0", "R", "B", "R0", "dV"):
+        ref = getattr(b, name)
+        assert np.abs(getattr(a, name) - ref).max() <= 1e-13 * np.abs(ref).max(), name

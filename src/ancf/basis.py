@@ -11,6 +11,18 @@ from .errors import MeshError
 from .quadrature import tensor_rule
 from .shape import shape_functions
 
+try:
+    from .kernels.tables_numba import build_tables
+except ImportError:  # pragma: no cover - depends on the installation
+    build_tables = None
+#: build the tables with the compiled kernel when numba is there (False: the NumPy code)
+COMPILED = True
+
+
+#: elements per chunk while building tables: temporaries stay in cache instead of touching
+#: fresh memory (page faults dominate whole-array temporaries of 10^4 elements)
+CHUNK = 256
+
 
 def effective_shape(mesh, points):
     """Element shape functions at parametric ``points`` including the nodal scaling J.
@@ -24,19 +36,20 @@ def effective_shape(mesh, points):
     S_par, dS_par = shape_functions(points[..., 0], points[..., 1], points[..., 2])  # (..q,16), (..q,16,3)
     S_par = S_par.reshape(points.shape[:-1] + (4, 4))
     dS_par = dS_par.reshape(points.shape[:-1] + (4, 4, 3))
-    if not per_element:
-        S_par = np.broadcast_to(S_par, (mesh.n_elements,) + S_par.shape)
-        dS_par = np.broadcast_to(dS_par, (mesh.n_elements,) + dS_par.shape)
-    nq = S_par.shape[1]
-    # slot 0 (position) is unscaled; gradient slot b of node n: sum_a H_{n,a} J[b, a]
-    J = mesh.J  # (e, n, b, a)
-    S = np.empty((mesh.n_elements, nq, 4, 4))
-    S[:, :, :, 0] = S_par[:, :, :, 0]
-    S[:, :, :, 1:] = np.einsum("eqna,enba->eqnb", S_par[:, :, :, 1:], J)
-    dS = np.empty((mesh.n_elements, nq, 4, 4, 3))
-    dS[:, :, :, 0] = dS_par[:, :, :, 0]
-    dS[:, :, :, 1:] = np.einsum("eqnad,enba->eqnbd", dS_par[:, :, :, 1:], J)
-    return S.reshape(mesh.n_elements, nq, 16), dS.reshape(mesh.n_elements, nq, 16, 3)
+    ne, nq = mesh.n_elements, S_par.shape[-3]
+    S = np.empty((ne, nq, 4, 4))
+    dS = np.empty((ne, nq, 4, 4, 3))
+    for lo in range(0, ne, CHUNK):
+        c = slice(lo, min(lo + CHUNK, ne))
+        Sp, dSp = (S_par[c], dS_par[c]) if per_element else (S_par[None], dS_par[None])
+        J = mesh.J[c, None]  # (e, 1, n, b, a)
+        # slot 0 (position) is unscaled; gradient slot b of node n: sum_a H_{n,a} J[b, a]
+        S[c, :, :, 0] = Sp[:, :, :, 0]
+        dS[c, :, :, 0] = dSp[:, :, :, 0]
+        for b in range(3):
+            S[c, :, :, 1 + b] = sum(Sp[:, :, :, 1 + a] * J[..., b, a] for a in range(3))
+            dS[c, :, :, 1 + b] = sum(dSp[:, :, :, 1 + a] * J[..., b, a, None] for a in range(3))
+    return S.reshape(ne, nq, 16), dS.reshape(ne, nq, 16, 3)
 
 
 def local_frame(J0):
@@ -48,6 +61,25 @@ def local_frame(J0):
     t1 = g1 / np.linalg.norm(g1, axis=-1, keepdims=True)
     t2 = np.cross(t3, t1)
     return np.stack([t1, t2, t3], axis=-1)
+
+
+def det3(A):
+    """Determinants of 3 x 3 matrices by cofactors. Shape: (..., 3, 3) -> (...)."""
+    return (A[..., 0, 0] * (A[..., 1, 1] * A[..., 2, 2] - A[..., 1, 2] * A[..., 2, 1])
+            - A[..., 0, 1] * (A[..., 1, 0] * A[..., 2, 2] - A[..., 1, 2] * A[..., 2, 0])
+            + A[..., 0, 2] * (A[..., 1, 0] * A[..., 2, 1] - A[..., 1, 1] * A[..., 2, 0]))
+
+
+def inv3(A, det):
+    """Inverses of 3 x 3 matrices: adjugate / det (det from :func:`det3`). Shape: (..., 3, 3)."""
+    inv = np.empty_like(A)
+    for i in range(3):
+        for j in range(3):  # cofactor C_ji: rows and columns other than j and i
+            r0, r1 = [k for k in range(3) if k != j]
+            c0, c1 = [k for k in range(3) if k != i]
+            sign = -1.0 if (i + j) % 2 else 1.0
+            inv[..., i, j] = sign * (A[..., r0, c0] * A[..., r1, c1] - A[..., r0, c1] * A[..., r1, c0])
+    return inv / det[..., None, None]
 
 
 class Tables:
@@ -67,19 +99,37 @@ class Tables:
             self.order = None
             self.points = np.asarray(points, dtype=float).reshape(-1, 3)
             self.weights = np.ones(len(self.points)) if weights is None else np.asarray(weights, float)
-        self.S, self.dS = effective_shape(mesh, self.points)
         e0 = mesh.e0.reshape(-1, 12)[mesh.elements].reshape(mesh.n_elements, 16, 3)
-        J0 = np.einsum("ekc,eqka->eqca", e0, self.dS)  # d rbar / d xi: (e, q, c, a)
-        det = np.linalg.det(J0)
+        self.e0_el = e0
+        if build_tables is not None and COMPILED:
+            self._build_compiled(mesh)
+        else:
+            self.S, self.dS = effective_shape(mesh, self.points)
+            self.J0 = kin.deformation_gradient(self.dS, e0)  # d rbar / d xi: (e, q, c, a)
+            self._det = det3(self.J0)
+        det = self._det
         if np.any(det <= 0) or not np.all(np.isfinite(det)):
             bad = np.flatnonzero((det <= 0).any(axis=1) | ~np.isfinite(det).all(axis=1))
             raise MeshError(f"initial geometry: inverted or degenerate element(s) {bad[:5].tolist()} "
                             "(det(d rbar/d xi) <= 0 at a quadrature point)")
-        self.R = local_frame(J0)
-        Jinv = np.linalg.inv(J0)  # (e, q, a, c)
-        self.B = np.ascontiguousarray(self.dS @ (Jinv @ self.R))  # dS/dX along the local frame
         self.dV = det * self.weights[None, :]
-        self.J0 = J0
-        self.e0_el = e0
-        self.R0 = np.ascontiguousarray(kin.deformation_gradient(self.B, e0))  # = R to round-off: F at e0
+        if not hasattr(self, "B"):
+            self.R = local_frame(self.J0)
+            G = inv3(self.J0, det) @ self.R  # d xi / dX along the local frame: (e, q, a, j)
+            self.B = np.empty_like(self.dS)  # dS/dX along the local frame
+            for lo in range(0, mesh.n_elements, CHUNK):
+                c = slice(lo, lo + CHUNK)
+                self.B[c] = sum(self.dS[c, :, :, a, None] * G[c, :, None, a, :] for a in range(3))
+            self.R0 = np.ascontiguousarray(kin.deformation_gradient(self.B, e0))  # = R to round-off: F at e0
+        del self._det
+
+    def _build_compiled(self, mesh):
+        S_par, dS_par = shape_functions(self.points[:, 0], self.points[:, 1], self.points[:, 2])
+        ne, nq = mesh.n_elements, len(self.points)
+        self.S, self.dS = np.empty((ne, nq, 16)), np.empty((ne, nq, 16, 3))
+        self.J0, self.R, self.R0 = (np.empty((ne, nq, 3, 3)) for _ in range(3))
+        self.B, self._det = np.empty((ne, nq, 16, 3)), np.empty((ne, nq))
+        build_tables(np.ascontiguousarray(S_par.reshape(nq, 4, 4)), np.ascontiguousarray(dS_par.reshape(nq, 4, 4, 3)),
+                     np.ascontiguousarray(mesh.J, dtype=float), self.e0_el, self.S, self.dS, self.J0, self._det,
+                     self.R, self.B, self.R0)
 
