@@ -19,8 +19,9 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
     raise ImportError("the PETSc back end needs petsc4py and mpi4py "
                       "(Debian: apt-get install python3-petsc4py python3-mpi4py)") from exc
 
-from .assembly import element_blocks, node_pairs
+from .assembly import DofMap, element_blocks, node_pairs
 from .basis import Tables
+from .constraints import Reduction
 from .errors import SolverError
 
 
@@ -49,6 +50,7 @@ class DistributedSystem:
         self.chunk = np.array_split(np.arange(mesh.n_elements), comm.Get_size())[comm.Get_rank()]
         self.blocks = element_blocks(self.chunk)
         self._tables = {} if len(self.chunk) <= keep_tables else None
+        self._plans = {}  # block -> its CSR pattern and free-coordinate restriction (kept with the tables)
         free = model.free_dofs
         self.free = free
         self.index = -np.ones(model.n_dof, dtype=np.int32)  # global coordinate -> free index, -1 fixed
@@ -104,6 +106,24 @@ class DistributedSystem:
                     self._tables[i] = (t, data)
             yield i, idx, t, data
 
+    def add_block(self, A, i, idx, K_el=None, K16=None):
+        """Add block i's element matrices (e, 48, 48), or K16 (e, 16, 16) acting as K16 (x) I_3:
+        summed into the block's own fixed CSR pattern, restricted to the free coordinates and
+        inserted row by row in one call (instead of one call per element)."""
+        plan = self._plans.get(i)
+        if plan is None:
+            dm = DofMap(self.model.mesh.subset(idx))
+            indptr, indices, _ = dm.pattern
+            red = Reduction(indptr, indices, self.free, self.model.n_dof)
+            rows = np.flatnonzero(np.diff(red.indptr)).astype(PETSc.IntType)  # the block's rows only
+            ip = np.append(red.indptr[rows], red.indptr[-1]).astype(PETSc.IntType)
+            plan = (dm, red, ip, red.indices.astype(PETSc.IntType), rows)
+            if self._tables is not None:
+                self._plans[i] = plan
+        dm, red, ip, ind, rows = plan
+        Kf = red.matrix(dm.scatter_matrix(K_el) if K16 is None else dm.block_matrix(K16))
+        A.setValuesIJV(ip, ind, Kf.data, addv=PETSc.InsertMode.ADD_VALUES, rowmap=rows)
+
     def linearize(self, e, lam=1.0):
         """Full internal force vector F_e(e) (on every rank) and the distributed tangent of the
         residual (elastic minus load stiffness) on the free coordinates."""
@@ -112,12 +132,10 @@ class DistributedSystem:
         A = self.A
         A.zeroEntries()
         F_local = np.zeros(model.n_dof)
-        for _, idx, t, data in self.block_tables():
+        for i, idx, t, data in self.block_tables():
             dofs = model.dofmap.dofs[idx]
             f, K, _ = model.element.response(t, e[dofs].reshape(-1, 16, 3), model.D, True, data)
-            ix = self.index[dofs]  # -1 (fixed) rows and columns are ignored by PETSc
-            for k in range(len(idx)):
-                A.setValues(ix[k], ix[k], K[k], addv=PETSc.InsertMode.ADD_VALUES)
+            self.add_block(A, i, idx, K)
             F_local += np.bincount(dofs.ravel(), weights=f.ravel(), minlength=model.n_dof)
             del K
         if MPI.COMM_WORLD.Get_rank() == 0:
@@ -187,12 +205,8 @@ def _assemble_mass(dist):
     model = dist.model
     M = dist.A.duplicate()
     M.zeroEntries()
-    eye = np.eye(3)
-    for _, idx, t, _ in dist.block_tables():
-        M16 = model.material.rho * np.einsum("eqk,eq,eqm->ekm", t.S, t.dV, t.S)
-        ix = dist.index[model.dofmap.dofs[idx]]
-        for k in range(len(idx)):
-            M.setValues(ix[k], ix[k], np.kron(M16[k], eye), addv=PETSc.InsertMode.ADD_VALUES)
+    for i, idx, t, _ in dist.block_tables():
+        dist.add_block(M, i, idx, K16=model.material.rho * np.einsum("eqk,eq,eqm->ekm", t.S, t.dV, t.S))
     M.assemblyBegin()
     M.assemblyEnd()
     return M
@@ -235,7 +249,6 @@ def solve_modes_petsc(model, k=10):
     pc.setType("cholesky")
     if PETSc.Sys.hasExternalPackage("mumps"):
         pc.setFactorSolverType("mumps")
-    from .constraints import Reduction
     ip, ind, _ = model.dofmap.pattern
     Mf = Reduction(ip, ind, free, model.n_dof).matrix(model.mass_matrix())  # for the normalisation
     rigid = None
