@@ -58,8 +58,8 @@ def main():
     dofs = model.dofmap.dofs
     rows = np.repeat(dofs, 48, axis=1).ravel()
     cols = np.tile(dofs, (1, 48)).ravel()
-    _, t_coo = timed(lambda: sp.coo_matrix((K_el.ravel(), (rows, cols)), shape=(model.n_dof,) * 2).tocsr())
-    _, t_csr = timed(model.dofmap.scatter_matrix, K_el)
+    t_coo = best_of(lambda: sp.coo_matrix((K_el.ravel(), (rows, cols)), shape=(model.n_dof,) * 2).tocsr())
+    t_csr = best_of(lambda: model.dofmap.scatter_matrix(K_el))
     out["assembly_128x128"] = {"coo_to_csr_s": t_coo, "fixed_pattern_s": t_csr}
     del K_el, rows, cols
     _, t_tab = timed(table1.run, 128, table1.COLUMNS)
