@@ -5,6 +5,8 @@ along the frame and F at e0. Every output is written once, without whole-array t
 import numba as nb
 import numpy as np
 
+from .green_numba import gradient
+
 
 @nb.njit(parallel=True, cache=True, error_model="numpy")  # degenerate: inf/nan, reported as MeshError
 def build_tables(S_par, dS_par, J, e0, S, dS, J0, det, R, B, R0):
@@ -30,13 +32,8 @@ def build_tables(S_par, dS_par, J, e0, S, dS, J0, det, R, B, R0):
                         for a in range(3):
                             acc += dS_par[q, n, 1 + a, d] * J[el, n, b, a]
                         dS[el, q, 4 * n + 1 + b, d] = acc
-            for c in range(3):
-                for a in range(3):
-                    acc = 0.0
-                    for k in range(16):
-                        acc += e0[el, k, c] * dS[el, q, k, a]
-                    J0[el, q, c, a] = acc
             A = J0[el, q]
+            gradient(e0, dS, el, q, A)  # d rbar / d xi = sum_k e0_k (x) dS_k
             dt = (A[0, 0] * (A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1])
                   - A[0, 1] * (A[1, 0] * A[2, 2] - A[1, 2] * A[2, 0])
                   + A[0, 2] * (A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]))
@@ -69,9 +66,4 @@ def build_tables(S_par, dS_par, J, e0, S, dS, J0, det, R, B, R0):
             for k in range(16):
                 for j in range(3):
                     B[el, q, k, j] = dS[el, q, k, 0] * G[0, j] + dS[el, q, k, 1] * G[1, j] + dS[el, q, k, 2] * G[2, j]
-            for c in range(3):
-                for j in range(3):
-                    acc = 0.0
-                    for k in range(16):
-                        acc += e0[el, k, c] * B[el, q, k, j]
-                    R0[el, q, c, j] = acc
+            gradient(e0, B, el, q, R0[el, q])
