@@ -46,6 +46,9 @@ class Reduction:
     def __init__(self, indptr, indices, free, n_dof):
         self.free = np.asarray(free)
         self.n_dof = n_dof
+        if len(self.free) == n_dof and np.array_equal(self.free, np.arange(n_dof)):
+            self.take, self.indices, self.indptr = None, indices, indptr  # nothing fixed: all of A
+            return
         is_free = np.zeros(n_dof, dtype=bool)
         is_free[self.free] = True
         new_index = np.full(n_dof, -1, dtype=np.int32)
@@ -62,7 +65,8 @@ class Reduction:
     def matrix(self, A):
         """The free x free block of the global CSR matrix ``A`` (same pattern as assembled)."""
         n = len(self.free)
-        return sp.csr_matrix((A.data[self.take], self.indices, self.indptr), shape=(n, n))
+        data = A.data.copy() if self.take is None else A.data[self.take]
+        return sp.csr_matrix((data, self.indices, self.indptr), shape=(n, n))
 
 
 def rigid_body_modes(e):

@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..constraints import Reduction, free_rigid_modes, rigid_body_modes
@@ -81,15 +82,24 @@ def solve_modes(model, k=10, e=None, sigma=None, backend=None, tol=0.0, method="
 
 
 def _shifted(K, M, sigma):
-    """K - sigma M as sorted CSR; values only when both share one pattern (the usual case)."""
+    """K - sigma M as sorted CSR; values only when both share one pattern (the usual case:
+    then the index arrays are shared, not copied)."""
     if (K.format == M.format == "csr" and K.shape == M.shape and np.array_equal(K.indptr, M.indptr)
             and np.array_equal(K.indices, M.indices)):
-        A = K.copy()
-        A.data = K.data - sigma * M.data
+        A = sp.csr_matrix((K.data - sigma * M.data, K.indices, K.indptr), shape=K.shape)
+        if K.has_sorted_indices:
+            return A
     else:
         A = (K - sigma * M).tocsr()
     A.sort_indices()
     return A
+
+
+def _without_zeros(M):
+    """A copy of CSR ``M`` with its stored zeros dropped, built from the kept entries only."""
+    keep = M.data != 0
+    indptr = np.concatenate([[0], np.cumsum(keep)])[M.indptr]  # kept entries before each row
+    return sp.csr_matrix((M.data[keep], M.indices[keep], indptr), shape=M.shape)
 
 
 def _factorize_shifted(A, backend):
@@ -120,8 +130,7 @@ def _block_lanczos(K, M, k, Rb, sigma=None, backend=None, tol=0.0, block=None, m
     sigma = _default_shift(K, M) if sigma is None else sigma
     A = _shifted(K, M, sigma)
     lu = _factorize_shifted(A, backend)
-    M = M.copy()
-    M.eliminate_zeros()  # the assembled 12 x 12 node blocks of M are two-thirds zeros
+    M = _without_zeros(M)  # the assembled 12 x 12 node blocks of M are two-thirds zeros
     b = block or max(8, min(k + 4, 32))
     tol = max(tol, 1e-10)  # relative residual of OP y = y / (lam - sigma), M-norm
 
@@ -191,8 +200,7 @@ def _shift_invert(K, M, n_want, sigma, backend, tol):
         sigma = _default_shift(K, M)
     A = _shifted(K, M, sigma)
     lu = _factorize_shifted(A, backend)
-    M = M.copy()
-    M.eliminate_zeros()  # the assembled 12 x 12 node blocks of M are two-thirds zeros
+    M = _without_zeros(M)  # the assembled 12 x 12 node blocks of M are two-thirds zeros
     op = spla.LinearOperator(A.shape, matvec=lu.solve, dtype=float)
     ncv = min(K.shape[0], max(2 * n_want + 1, n_want + 20))
     try:
