@@ -108,21 +108,20 @@ class DistributedSystem:
 
     def add_block(self, A, i, idx, K_el=None, K16=None):
         """Add block i's element matrices (e, 48, 48), or K16 (e, 16, 16) acting as K16 (x) I_3:
-        summed into the block's own fixed CSR pattern, restricted to the free coordinates and
-        inserted row by row in one call (instead of one call per element)."""
+        summed into the block's own fixed CSR pattern and inserted row by row in one call
+        (instead of one call per element); fixed coordinates map to -1, which PETSc ignores."""
         plan = self._plans.get(i)
         if plan is None:
             dm = DofMap(self.model.mesh.subset(idx))
             indptr, indices, _ = dm.pattern
-            red = Reduction(indptr, indices, self.free, self.model.n_dof)
-            rows = np.flatnonzero(np.diff(red.indptr)).astype(PETSc.IntType)  # the block's rows only
-            ip = np.append(red.indptr[rows], red.indptr[-1]).astype(PETSc.IntType)
-            plan = (dm, red, ip, red.indices.astype(PETSc.IntType), rows)
+            rows = np.flatnonzero(np.diff(indptr))  # the block's rows only
+            ip = np.append(indptr[rows], indptr[-1]).astype(PETSc.IntType)
+            plan = (dm, ip, self.index[indices].astype(PETSc.IntType), self.index[rows].astype(PETSc.IntType))
             if self._tables is not None:
                 self._plans[i] = plan
-        dm, red, ip, ind, rows = plan
-        Kf = red.matrix(dm.scatter_matrix(K_el) if K16 is None else dm.block_matrix(K16))
-        A.setValuesIJV(ip, ind, Kf.data, addv=PETSc.InsertMode.ADD_VALUES, rowmap=rows)
+        dm, ip, cols, rows = plan
+        K = dm.scatter_matrix(K_el) if K16 is None else dm.block_matrix(K16)
+        A.setValuesIJV(ip, cols, K.data, addv=PETSc.InsertMode.ADD_VALUES, rowmap=rows)
 
     def linearize(self, e, lam=1.0):
         """Full internal force vector F_e(e) (on every rank) and the distributed tangent of the
