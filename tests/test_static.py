@@ -1,8 +1,10 @@
 """Static solver: Table 1 against the paper, large-deformation roll-up, clean failures."""
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 import ancf
+from ancf.solvers.linear import available_backends, factorize
 from ancf.studies import table1
 
 COLUMNS_CORE = [("P48", 0.3), ("P48", 0.0), ("P48ps", 0.3)]
@@ -102,3 +104,25 @@ def test_conflicting_constraints_and_bad_nodes_are_errors():
         model.fix([0], "w")
     with pytest.raises(ancf.LoadError, match="does not exist"):
         model.add_point_force(9, (0, 0, 1))
+
+
+@pytest.mark.parametrize("backend", available_backends())
+def test_definite_factorisation_solves_spd_systems_and_rejects_indefinite_ones(backend):
+    """factorize(..., definite=True) (PARDISO: Cholesky) solves a positive definite system to
+    round-off and raises SolverError for an indefinite one where the back end can tell
+    (PARDISO); the plain factorisation solves both."""
+    n = 200
+    off = 0.3 * np.ones(n - 1)
+    spd = sp.diags([off, 2.0 * np.ones(n), off], [-1, 0, 1], format="csr")
+    d = 2.0 * np.ones(n)
+    d[n // 2] = -2.0
+    indefinite = sp.diags([off, d, off], [-1, 0, 1], format="csr")
+    b = np.random.default_rng(0).standard_normal(n)
+    for A in (spd, indefinite):
+        x = factorize(A, backend).solve(b)
+        assert np.linalg.norm(A @ x - b) < 1e-12 * np.linalg.norm(b)
+    x = factorize(spd, backend, definite=True).solve(b)
+    assert np.linalg.norm(spd @ x - b) < 1e-12 * np.linalg.norm(b)
+    if backend == "pardiso":
+        with pytest.raises(ancf.SolverError, match="indefinite"):
+            factorize(indefinite, backend, definite=True)
