@@ -28,10 +28,23 @@ def peak_gflops(n=3000):
 
 
 def kernel_flops(n_el, nq=32):
-    """Floating-point operations of one Green-strain F_e + K_t evaluation (fused kernel), per point:
-    material tangent (upper half), D dE, geometric tangent, F_e, displacement gradient."""
-    per_qp = 48 * 48 / 2 * 6 * 2 + 6 * 48 * 6 * 2 + 16 * 16 / 2 * 3 * 2 + 6 * 48 * 2 + 3 * 3 * 16 * 2 * 2
-    return n_el * nq * per_qp
+    """Floating-point operations (multiplies and adds) of one Green-strain F_e + K_t evaluation
+    by the fused kernel, counted term by term from its loops; the extra entries below the
+    diagonal that the four-row blocks compute and finish_tangent overwrites are not counted."""
+    per_qp = {
+        "H = du/dX": 3 * 3 * 16 * 2,
+        "F = R0 + H": 9,
+        "E (Voigt)": 6 * 3 * 6 + 6,
+        "dE": 3 * 48 + 3 * 48 * 3,
+        "S = D E, energy, S w": 36 * 2 + 12 + 3 + 6,
+        "F_e += dE^T S w": 48 * 6 * 2,
+        "CA = w D dE": 6 * 48 * 6 * 2 + 6 * 48,
+        "material: upper triangle incl. diagonal, 6 products + 1 add": 48 * 49 // 2 * 13,
+        "dS/dX S": 16 * 3 * 3 * 2,
+        "geometric: upper triangle, 3 products + 1 add": 16 * 17 // 2 * 7,
+    }
+    per_element = 16 * 17 // 2 * 3  # K += Kg (x) I_3
+    return n_el * (nq * sum(per_qp.values()) + per_element)
 
 
 def main():
