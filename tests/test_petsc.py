@@ -119,3 +119,55 @@ def test_gamg_with_blockwise_tables_and_exact_preallocation_equals_the_serial_so
     model = table1.build_model("P48", 0.3, 16)
     ref = model.solve_static(linear=True, backend="superlu").e - model.e0
     np.testing.assert_allclose(got["u"], ref, atol=1e-8 * np.abs(ref).max())
+
+
+MASS_RULE_SCRIPT = """
+import json, sys
+import numpy as np
+import ancf
+from mpi4py import MPI
+from ancf.petsc import DistributedSystem, _assemble_mass
+mesh = ancf.rectangle(1.0, 1.0, 6, 6, 0.01)
+model = ancf.Model(mesh, ancf.Material(2.1e11, 0.3, 7850.0), mass_order=(3, 3, 2))
+model.fix(mesh.edge("x0"), "all")
+dist = DistributedSystem(model, solver="gamg")
+M = _assemble_mass(dist)
+x = np.random.default_rng(5).standard_normal(len(dist.free))
+xv, yv = M.createVecs()
+lo, hi = xv.getOwnershipRange()
+xv.setArray(x[lo:hi])
+M.mult(xv, yv)
+y = np.concatenate(MPI.COMM_WORLD.allgather(yv.getArray().copy()))
+if MPI.COMM_WORLD.Get_rank() == 0:
+    json.dump({"y": y.tolist()}, open(sys.argv[1], "w"))
+"""
+
+
+def test_distributed_mass_matrix_uses_the_models_mass_rule(tmp_path):
+    """A model whose mass rule differs from its force rule (3 x 3 x 2 vs 4 x 4 x 2; M x differs
+    by ~0.5 % between the two): the distributed mass matrix on 2 ranks is the serial one of
+    that rule."""
+    mpirun = shutil.which("mpirun")
+    if mpirun is None:
+        pytest.skip("mpirun not installed")
+    import ancf
+    from ancf.constraints import Reduction
+    script = tmp_path / "mass_rule.py"
+    script.write_text(MASS_RULE_SCRIPT)
+    env = dict(os.environ, PYTHONPATH=os.path.abspath(SRC), OMPI_ALLOW_RUN_AS_ROOT="1",
+               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+    out = tmp_path / "mass.json"
+    done = subprocess.run([mpirun, "-n", "2", sys.executable, str(script), str(out)], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    mesh = ancf.rectangle(1.0, 1.0, 6, 6, 0.01)
+    y = []
+    for rule in ((3, 3, 2), None):
+        m = ancf.Model(mesh, ancf.Material(2.1e11, 0.3, 7850.0), mass_order=rule)
+        m.fix(mesh.edge("x0"), "all")
+        ip, ind, _ = m.dofmap.pattern
+        M = Reduction(ip, ind, m.free_dofs, m.n_dof).matrix(m.mass_matrix())
+        y.append(M @ np.random.default_rng(5).standard_normal(len(m.free_dofs)))
+    assert np.abs(y[0] - y[1]).max() > 1e-3 * np.abs(y[0]).max()  # the rule matters here
+    got = np.array(json.loads(out.read_text())["y"])
+    assert np.abs(got - y[0]).max() <= 1e-12 * np.abs(y[0]).max()

@@ -205,6 +205,8 @@ def _assemble_mass(dist):
     M = dist.A.duplicate()
     M.zeroEntries()
     for i, idx, t, _ in dist.block_tables():
+        if model.mass_order != model.order:  # the mass rule differs from the force rule
+            t = Tables(model.mesh.subset(idx), model.mass_order)
         dist.add_block(M, i, idx, K16=model.material.rho * np.einsum("eqk,eq,eqm->ekm", t.S, t.dV, t.S))
     M.assemblyBegin()
     M.assemblyEnd()
