@@ -126,3 +126,25 @@ def test_definite_factorisation_solves_spd_systems_and_rejects_indefinite_ones(b
     if backend == "pardiso":
         with pytest.raises(ancf.SolverError, match="indefinite"):
             factorize(indefinite, backend, definite=True)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_reduction_to_the_free_coordinates_is_the_dense_submatrix(compiled, monkeypatch):
+    """Reduction (the free x free block of the fixed pattern) equals indexing the dense matrix,
+    with the compiled and with the NumPy restriction; and with nothing fixed it is all of A."""
+    from ancf import constraints
+    if not compiled:
+        monkeypatch.setattr(constraints, "restrict", None)
+    elif constraints.restrict is None:
+        pytest.skip("numba not installed")
+    mesh = ancf.rectangle(1.0, 0.5, 3, 2, 0.01)
+    model = ancf.Model(mesh, ancf.Material(2.1e11, 0.3, 7850.0))
+    model.fix(mesh.edge("x0"), "all")
+    model.fix(mesh.edge("y1"), ["r3", "rx1"])
+    ip, ind, _ = model.dofmap.pattern
+    K = model.stiffness_matrix(model.e0 + 1e-3 * np.random.default_rng(2).standard_normal(model.n_dof))
+    free = model.free_dofs
+    red = constraints.Reduction(ip, ind, free, model.n_dof)
+    np.testing.assert_array_equal(red.matrix(K).toarray(), K.toarray()[np.ix_(free, free)])
+    whole = constraints.Reduction(ip, ind, np.arange(model.n_dof), model.n_dof)
+    np.testing.assert_array_equal(whole.matrix(K).toarray(), K.toarray())

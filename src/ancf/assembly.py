@@ -8,7 +8,7 @@ import numpy as np
 import scipy.sparse as sp
 
 try:
-    from .kernels.scatter_numba import fill_indices, scatter_blocks, scatter_kron3
+    from .kernels.csr_numba import fill_indices, scatter_blocks, scatter_kron3
 except ImportError:  # pragma: no cover - depends on the installation
     fill_indices = scatter_blocks = scatter_kron3 = None
 

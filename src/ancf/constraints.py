@@ -4,6 +4,11 @@ import scipy.sparse as sp
 
 from .errors import ConstraintError
 
+try:
+    from .kernels.csr_numba import restrict
+except ImportError:  # pragma: no cover - depends on the installation
+    restrict = None
+
 #: Coordinate names of one node, in slot order (Eq. 2): offset = 3 slot + component.
 NAMES = ("r1", "r2", "r3", "rx1", "rx2", "rx3", "ry1", "ry2", "ry3", "rz1", "rz2", "rz3")
 _GROUPS = {"r": NAMES[0:3], "rx": NAMES[3:6], "ry": NAMES[6:9], "rz": NAMES[9:12], "all": NAMES}
@@ -53,6 +58,9 @@ class Reduction:
         is_free[self.free] = True
         new_index = np.full(n_dof, -1, dtype=np.int32)
         new_index[self.free] = np.arange(len(self.free), dtype=np.int32)
+        if restrict is not None:
+            self.take, self.indptr, self.indices = restrict(indptr, indices, new_index)
+            return
         counts = np.diff(indptr)
         rows = np.repeat(np.arange(n_dof, dtype=np.int32), counts)
         keep = is_free[indices]

@@ -1,4 +1,5 @@
-"""Compiled scatter of element matrices into the CSR ``data`` of the fixed pattern.
+"""Compiled helpers of the fixed CSR pattern: its column indices, the scatter of element
+matrices into its ``data``, and its restriction to the free coordinates.
 
 ``bslot[e, a, r, b]`` is the data index of row ``12 a + r`` of element ``e`` at the first column
 of node block ``b``; the 12 columns of a node block are consecutive in CSR, so one index per
@@ -6,6 +7,7 @@ of node block ``b``; the 12 columns of a node block are consecutive in CSR, so o
 Serial, in element order: the same sums in the same order as ``bincount`` over a full slot map.
 """
 import numba as nb
+import numpy as np
 
 
 @nb.njit(cache=True)
@@ -49,3 +51,33 @@ def fill_indices(node_ptr, nj, indices):
                 for c in range(12):
                     indices[pos] = col + c
                     pos += 1
+
+
+@nb.njit(cache=True)
+def restrict(indptr, indices, new_index):
+    """The entries of CSR (indptr, indices) whose row and column both have new_index >= 0:
+    their positions ``take`` in data, and the restricted pattern in the new numbering."""
+    n_new = 0
+    for i in range(len(indptr) - 1):
+        if new_index[i] >= 0:
+            n_new += 1
+    ptr = np.zeros(n_new + 1, dtype=np.int64)
+    count = 0
+    for i in range(len(indptr) - 1):
+        if new_index[i] >= 0:
+            for p in range(indptr[i], indptr[i + 1]):
+                if new_index[indices[p]] >= 0:
+                    count += 1
+            ptr[new_index[i] + 1] = count
+    take = np.empty(count, dtype=np.int64)
+    out = np.empty(count, dtype=new_index.dtype)
+    pos = 0
+    for i in range(len(indptr) - 1):
+        if new_index[i] >= 0:
+            for p in range(indptr[i], indptr[i + 1]):
+                j = new_index[indices[p]]
+                if j >= 0:
+                    take[pos] = p
+                    out[pos] = j
+                    pos += 1
+    return take, ptr, out
