@@ -19,7 +19,7 @@ import numpy as np
 from .. import kinematics as kin
 from ..basis import Tables
 from ..materials import svk_3d
-from .base import ElementVariant
+from .base import ElementVariant, green_strain_increments
 
 _TIE_ALONG = (-1.0, 0.0, 1.0)  # nodes and edge midpoint along the edge direction
 _TIE_ACROSS = (-1.0, 1.0)  # the two edges
@@ -139,6 +139,29 @@ class P48ans(ElementVariant):
             E += c[a] * delta[..., None]
             dE += c[a][..., None, None] * ddelta[:, :, None]
         return E, dE, F
+
+    def strain_increment(self, tables, e_el, phi_el, data=None):
+        """Linearised strain along phi (see the base class), directly: the P48 part sym(F^T dF)
+        plus c[a] (N d(assumed) - d(actual)) of the covariant shears, where
+        d E_a-zeta = (dg_a . g_zeta + g_a . dg_zeta) / 2, without the full variation dE/de."""
+        phi_el = np.asarray(phi_el)
+        many = phi_el.ndim == 4
+        phis = phi_el if many else phi_el[None]
+        d = data
+        out = green_strain_increments(tables, e_el, phis)
+        u = e_el - tables.e0_el
+        c = self._coefficients(d.T)
+        frames = [(t.dS, t.J0 + kin.deformation_gradient(t.dS, u)) for t in (tables, d.tables)]
+        for p, phi in enumerate(phis):
+            dv = []  # d E_a-zeta at the quadrature and at the tying points, (e, points, 2)
+            for dS, g in frames:
+                dg = kin.deformation_gradient(dS, phi)
+                dv.append(np.stack([0.5 * (np.einsum("epc,epc->ep", dg[..., a], g[..., 2])
+                                           + np.einsum("epc,epc->ep", g[..., a], dg[..., 2])) for a in (0, 1)], -1))
+            for a in (0, 1):
+                delta = np.einsum("qt,et->eq", d.N[a], dv[1][..., a]) - dv[0][..., a]
+                out[p] += c[a] * delta[..., None]
+        return out if many else out[0]
 
     def geometric(self, tables, e_el, aux, S_w, data=None):
         d = data

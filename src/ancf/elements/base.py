@@ -19,6 +19,19 @@ from .. import kinematics as kin
 _REGISTRY = {}
 
 
+def green_strain_increments(tables, e_el, phis):
+    """Linearised Green strain sym(F^T dF(phi)) (Voigt, engineering shears) at e_el for every
+    direction phi of phis (m, e, 16, 3). Shape: (m, e, q, 6)."""
+    F = tables.R0 + kin.deformation_gradient(tables.B, e_el - tables.e0_el)
+    Ft = np.swapaxes(F, -1, -2)
+    out = np.empty((len(phis),) + F.shape[:-2] + (6,))
+    for p, phi in enumerate(phis):
+        A = Ft @ kin.deformation_gradient(tables.B, phi)
+        for I, (i, j) in enumerate(kin.VOIGT):
+            out[p, ..., I] = A[..., i, i] if i == j else A[..., i, j] + A[..., j, i]
+    return out
+
+
 class ElementVariant:
     """Base class of the element variants (see the module docstring for the checklist)."""
 
@@ -55,13 +68,7 @@ class ElementVariant:
         many = phi_el.ndim == 4
         phis = phi_el if many else phi_el[None]
         if type(self).strain is ElementVariant.strain:
-            F = tables.R0 + kin.deformation_gradient(tables.B, e_el - tables.e0_el)
-            Ft = np.swapaxes(F, -1, -2)
-            out = np.empty((len(phis),) + F.shape[:-2] + (6,))
-            for p, phi in enumerate(phis):
-                A = Ft @ kin.deformation_gradient(tables.B, phi)
-                for I, (i, j) in enumerate(kin.VOIGT):
-                    out[p, ..., I] = A[..., i, i] if i == j else A[..., i, j] + A[..., j, i]
+            out = green_strain_increments(tables, e_el, phis)
         else:
             dE = self.strain(tables, e_el, data)[1]
             dE = dE.reshape(dE.shape[:3] + (-1,))
