@@ -148,3 +148,20 @@ def test_reduction_to_the_free_coordinates_is_the_dense_submatrix(compiled, monk
     np.testing.assert_array_equal(red.matrix(K).toarray(), K.toarray()[np.ix_(free, free)])
     whole = constraints.Reduction(ip, ind, np.arange(model.n_dof), model.n_dof)
     np.testing.assert_array_equal(whole.matrix(K).toarray(), K.toarray())
+
+
+def test_upper_triangle_for_pardiso_equals_scipys_triu():
+    """The compiled upper triangle handed to PARDISO equals scipy's triu, also for a CSR matrix
+    whose column indices are not sorted."""
+    from ancf.solvers.linear import _upper
+    A = sp.random(60, 60, density=0.2, format="csr", random_state=4)
+    A = (A + A.T).tocsr()
+    perm = np.random.default_rng(1).permutation
+    for i in range(A.shape[0]):  # shuffle the columns within every row
+        s = slice(A.indptr[i], A.indptr[i + 1])
+        p = perm(s.stop - s.start)
+        A.indices[s], A.data[s] = A.indices[s][p], A.data[s][p]
+    A.has_sorted_indices = False
+    U = _upper(A)
+    assert U.has_sorted_indices
+    np.testing.assert_array_equal(U.toarray(), np.triu(A.toarray()))

@@ -81,3 +81,26 @@ def restrict(indptr, indices, new_index):
                     out[pos] = j
                     pos += 1
     return take, ptr, out
+
+
+@nb.njit(cache=True)
+def upper_triangle(indptr, indices, data):
+    """The upper triangle (diagonal included) of a CSR matrix with sorted indices, as CSR arrays."""
+    n = len(indptr) - 1
+    ptr = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        c = 0
+        for p in range(indptr[i], indptr[i + 1]):
+            if indices[p] >= i:
+                c += 1
+        ptr[i + 1] = ptr[i] + c
+    out_i = np.empty(ptr[n], dtype=indices.dtype)
+    out_d = np.empty(ptr[n], dtype=data.dtype)
+    pos = 0
+    for i in range(n):
+        for p in range(indptr[i], indptr[i + 1]):
+            if indices[p] >= i:
+                out_i[pos] = indices[p]
+                out_d[pos] = data[p]
+                pos += 1
+    return ptr, out_i, out_d

@@ -52,6 +52,19 @@ class SuperLUFactorization(Factorization):
         return self._lu.solve(np.asarray(b, dtype=float))
 
 
+def _upper(A):
+    """Upper triangle of CSR ``A`` (diagonal included): compiled from the rows when available
+    (scipy's triu goes through COO and a re-sort, 2-4x slower here)."""
+    try:
+        from ..kernels.csr_numba import upper_triangle
+    except ImportError:  # pragma: no cover - depends on the installation
+        return sp.triu(A, format="csr")
+    if not A.has_sorted_indices:
+        A = A.sorted_indices()
+    ptr, ind, data = upper_triangle(A.indptr, A.indices, A.data)
+    return sp.csr_matrix((data, ind, ptr), shape=A.shape)
+
+
 class PardisoFactorization(Factorization):
     """PARDISO LDL^T of the upper triangle. With ``reuse`` (an earlier factorisation of a
     matrix with the same sparsity pattern, e.g. the previous Newton iteration) the ordering
@@ -63,7 +76,7 @@ class PardisoFactorization(Factorization):
         A = sp.csr_matrix(A)
         if A.shape[0] == 0:
             raise SolverError("empty system: every coordinate is fixed")
-        U = sp.triu(A, format="csr") if mtype in (2, -2) else A
+        U = _upper(A) if mtype in (2, -2) else A
         U.sort_indices()
         if not np.diff(U.indptr).all():
             raise SolverError("singular matrix: a coordinate has no stiffness at all (empty row)")
