@@ -17,7 +17,7 @@ linear-in-thickness E_zz removes Poisson thickness locking while keeping full 3D
 import numpy as np
 
 from .. import kinematics as kin
-from ..basis import Tables
+from ..basis import Tables, det3, inv3
 from ..materials import svk_3d
 from .base import ElementVariant, green_strain_increments
 
@@ -62,7 +62,7 @@ class _TyingData:
             N[comp, :, t] = wa * wc * same_level
         self.N = N  # (2, q, t)
         # T = (d rbar/d xi)^-1 R maps local Cartesian to covariant components: E_loc = T^T E_cov T
-        self.T = np.linalg.inv(tables.J0) @ tables.R
+        self.T = inv3(tables.J0, det3(tables.J0)) @ tables.R
 
 
 def _shear_cov(dS, J0, u_el):
