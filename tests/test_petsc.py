@@ -29,17 +29,29 @@ def _case(tmp_path, name, edits):
     return path
 
 
-def _mpirun(path, out, ranks=2):
+def _on_ranks(args, ranks=2):
+    """Run ``python args...`` under mpirun on ``ranks`` ranks; fails the test on a non-zero exit."""
     mpirun = shutil.which("mpirun")
     if mpirun is None:
         pytest.skip("mpirun not installed")
     env = dict(os.environ, PYTHONPATH=os.path.abspath(SRC), OMPI_ALLOW_RUN_AS_ROOT="1",
                OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
-    cmd = [mpirun, "-n", str(ranks), sys.executable, "-m", "ancf.cli.main", "run", str(path),
-           "--backend", "petsc", "--out", str(out), "--quiet"]
-    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    done = subprocess.run([mpirun, "-n", str(ranks), sys.executable] + [str(a) for a in args], env=env,
+                          capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def _mpirun(path, out, ranks=2):
+    _on_ranks(["-m", "ancf.cli.main", "run", path, "--backend", "petsc", "--out", out, "--quiet"], ranks)
     return json.loads((out / "result.json").read_text())
+
+
+def _script_on_ranks(tmp_path, name, text):
+    """Run the script ``text`` on 2 ranks; it writes JSON to its first argument, returned here."""
+    script, out = tmp_path / f"{name}.py", tmp_path / f"{name}.json"
+    script.write_text(text)
+    _on_ranks([script, out])
+    return json.loads(out.read_text())
 
 
 OUTPUT = ("[output]\npoints = ", "[output]\nvtk = false\nplots = false\npoints = ")
@@ -101,19 +113,8 @@ def test_gamg_with_blockwise_tables_and_exact_preallocation_equals_the_serial_so
     """CG + GAMG on 2 ranks (the iterative path for very large plates), with the element tables
     rebuilt block by block and the matrix preallocated exactly (no mallocs during assembly),
     gives the serial direct solution."""
-    mpirun = shutil.which("mpirun")
-    if mpirun is None:
-        pytest.skip("mpirun not installed")
     from ancf.studies import table1
-    script = tmp_path / "gamg.py"
-    script.write_text(GAMG_SCRIPT)
-    env = dict(os.environ, PYTHONPATH=os.path.abspath(SRC), OMPI_ALLOW_RUN_AS_ROOT="1",
-               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
-    out = tmp_path / "gamg.json"
-    done = subprocess.run([mpirun, "-n", "2", sys.executable, str(script), str(out)], env=env,
-                          capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stdout + done.stderr
-    got = json.loads(out.read_text())
+    got = _script_on_ranks(tmp_path, "gamg", GAMG_SCRIPT)
     assert got["solver"] == "cg+gamg" and got["mallocs"] == 0
     assert got["iterations"] < 200  # the near-null space keeps GAMG effective (~50 here)
     model = table1.build_model("P48", 0.3, 16)
@@ -147,19 +148,9 @@ def test_distributed_mass_matrix_uses_the_models_mass_rule(tmp_path):
     """A model whose mass rule differs from its force rule (3 x 3 x 2 vs 4 x 4 x 2; M x differs
     by ~0.5 % between the two): the distributed mass matrix on 2 ranks is the serial one of
     that rule."""
-    mpirun = shutil.which("mpirun")
-    if mpirun is None:
-        pytest.skip("mpirun not installed")
     import ancf
     from ancf.constraints import Reduction
-    script = tmp_path / "mass_rule.py"
-    script.write_text(MASS_RULE_SCRIPT)
-    env = dict(os.environ, PYTHONPATH=os.path.abspath(SRC), OMPI_ALLOW_RUN_AS_ROOT="1",
-               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
-    out = tmp_path / "mass.json"
-    done = subprocess.run([mpirun, "-n", "2", sys.executable, str(script), str(out)], env=env,
-                          capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stdout + done.stderr
+    got = np.array(_script_on_ranks(tmp_path, "mass_rule", MASS_RULE_SCRIPT)["y"])
     mesh = ancf.rectangle(1.0, 1.0, 6, 6, 0.01)
     y = []
     for rule in ((3, 3, 2), None):
@@ -169,5 +160,4 @@ def test_distributed_mass_matrix_uses_the_models_mass_rule(tmp_path):
         M = Reduction(ip, ind, m.free_dofs, m.n_dof).matrix(m.mass_matrix())
         y.append(M @ np.random.default_rng(5).standard_normal(len(m.free_dofs)))
     assert np.abs(y[0] - y[1]).max() > 1e-3 * np.abs(y[0]).max()  # the rule matters here
-    got = np.array(json.loads(out.read_text())["y"])
     assert np.abs(got - y[0]).max() <= 1e-12 * np.abs(y[0]).max()
