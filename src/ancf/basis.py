@@ -101,19 +101,19 @@ class Tables:
             self.weights = np.ones(len(self.points)) if weights is None else np.asarray(weights, float)
         e0 = mesh.e0.reshape(-1, 12)[mesh.elements].reshape(mesh.n_elements, 16, 3)
         self.e0_el = e0
-        if build_tables is not None and COMPILED:
-            self._build_compiled(mesh)
+        compiled = build_tables is not None and COMPILED
+        if compiled:  # every table in one pass; degenerate points give inf/nan, caught below
+            det = self._build_compiled(mesh)
         else:
             self.S, self.dS = effective_shape(mesh, self.points)
             self.J0 = kin.deformation_gradient(self.dS, e0)  # d rbar / d xi: (e, q, c, a)
-            self._det = det3(self.J0)
-        det = self._det
+            det = det3(self.J0)
         if np.any(det <= 0) or not np.all(np.isfinite(det)):
             bad = np.flatnonzero((det <= 0).any(axis=1) | ~np.isfinite(det).all(axis=1))
             raise MeshError(f"initial geometry: inverted or degenerate element(s) {bad[:5].tolist()} "
                             "(det(d rbar/d xi) <= 0 at a quadrature point)")
         self.dV = det * self.weights[None, :]
-        if not hasattr(self, "B"):
+        if not compiled:
             self.R = local_frame(self.J0)
             G = inv3(self.J0, det) @ self.R  # d xi / dX along the local frame: (e, q, a, j)
             self.B = np.empty_like(self.dS)  # dS/dX along the local frame
@@ -121,15 +121,15 @@ class Tables:
                 c = slice(lo, lo + CHUNK)
                 self.B[c] = sum(self.dS[c, :, :, a, None] * G[c, :, None, a, :] for a in range(3))
             self.R0 = np.ascontiguousarray(kin.deformation_gradient(self.B, e0))  # = R to round-off: F at e0
-        del self._det
 
     def _build_compiled(self, mesh):
         S_par, dS_par = shape_functions(self.points[:, 0], self.points[:, 1], self.points[:, 2])
         ne, nq = mesh.n_elements, len(self.points)
         self.S, self.dS = np.empty((ne, nq, 16)), np.empty((ne, nq, 16, 3))
         self.J0, self.R, self.R0 = (np.empty((ne, nq, 3, 3)) for _ in range(3))
-        self.B, self._det = np.empty((ne, nq, 16, 3)), np.empty((ne, nq))
+        self.B, det = np.empty((ne, nq, 16, 3)), np.empty((ne, nq))
         build_tables(np.ascontiguousarray(S_par.reshape(nq, 4, 4)), np.ascontiguousarray(dS_par.reshape(nq, 4, 4, 3)),
-                     np.ascontiguousarray(mesh.J, dtype=float), self.e0_el, self.S, self.dS, self.J0, self._det,
+                     np.ascontiguousarray(mesh.J, dtype=float), self.e0_el, self.S, self.dS, self.J0, det,
                      self.R, self.B, self.R0)
+        return det
 

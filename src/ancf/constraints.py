@@ -54,13 +54,12 @@ class Reduction:
         if len(self.free) == n_dof and np.array_equal(self.free, np.arange(n_dof)):
             self.take, self.indices, self.indptr = None, indices, indptr  # nothing fixed: all of A
             return
-        is_free = np.zeros(n_dof, dtype=bool)
-        is_free[self.free] = True
         new_index = np.full(n_dof, -1, dtype=np.int32)
         new_index[self.free] = np.arange(len(self.free), dtype=np.int32)
         if restrict is not None:
             self.take, self.indptr, self.indices = restrict(indptr, indices, new_index)
             return
+        is_free = new_index >= 0
         counts = np.diff(indptr)
         rows = np.repeat(np.arange(n_dof, dtype=np.int32), counts)
         keep = is_free[indices]

@@ -241,12 +241,16 @@ class Model:
         """W_int = int 1/2 S : E dV. [J]"""
         return self.internal(e, tangent=False)[2]
 
+    def element_mass(self, t):
+        """Element mass matrices int rho S_m^T S_m dV (Eq. 17) from mass-rule tables ``t``,
+        (e, 16, 16), acting as M16 (x) I_3 on the coordinates. [kg]"""
+        return self.material.rho * np.einsum("eqk,eq,eqm->ekm", t.S, t.dV, t.S)
+
     def mass_matrix(self):
         """Constant consistent mass matrix M = int rho S_m^T S_m dV (Eq. 17), CSR. [kg]"""
         if self._M is None:
             t = self.mass_tables
-            M16 = self.material.rho * np.einsum("eqk,eq,eqm->ekm", t.S, t.dV, t.S)
-            self._M = self.dofmap.block_matrix(M16)
+            self._M = self.dofmap.block_matrix(self.element_mass(t))
         return self._M
 
     def strains_and_stresses(self, e=None):

@@ -207,7 +207,7 @@ def _assemble_mass(dist):
     for i, idx, t, _ in dist.block_tables():
         if model.mass_order != model.order:  # the mass rule differs from the force rule
             t = Tables(model.mesh.subset(idx), model.mass_order)
-        dist.add_block(M, i, idx, K16=model.material.rho * np.einsum("eqk,eq,eqm->ekm", t.S, t.dV, t.S))
+        dist.add_block(M, i, idx, K16=model.element_mass(t))
     M.assemblyBegin()
     M.assemblyEnd()
     return M

@@ -13,6 +13,11 @@ import scipy.sparse.linalg as spla
 
 from ..errors import SolverError
 
+try:
+    from ..kernels.csr_numba import upper_triangle
+except ImportError:  # pragma: no cover - depends on the installation
+    upper_triangle = None
+
 try:  # optional, see README: MKL PARDISO is ~10x faster than SuperLU on plate matrices
     import pypardiso as _pypardiso
 except ImportError:  # pragma: no cover - depends on the installation
@@ -55,9 +60,7 @@ class SuperLUFactorization(Factorization):
 def _upper(A):
     """Upper triangle of CSR ``A`` (diagonal included): compiled from the rows when available
     (scipy's triu goes through COO and a re-sort, 2-4x slower here)."""
-    try:
-        from ..kernels.csr_numba import upper_triangle
-    except ImportError:  # pragma: no cover - depends on the installation
+    if upper_triangle is None:
         return sp.triu(A, format="csr")
     if not A.has_sorted_indices:
         A = A.sorted_indices()

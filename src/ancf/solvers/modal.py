@@ -102,13 +102,17 @@ def _without_zeros(M):
     return sp.csr_matrix((M.data[keep], M.indices[keep], indptr), shape=M.shape)
 
 
-def _factorize_shifted(A, backend):
-    """K - sigma M (sigma < 0): Cholesky while K is positive semi-definite, LDL^T otherwise
-    (a prestressed tangent past a stability limit)."""
+def _shift_invert_setup(K, M, sigma, backend):
+    """The shift (default: :func:`_default_shift`), the factorised K - sigma M (Cholesky while K
+    is positive semi-definite, LDL^T otherwise: a prestressed tangent past a stability limit)
+    and M without its stored zeros (the assembled 12 x 12 node blocks are two-thirds zeros)."""
+    sigma = _default_shift(K, M) if sigma is None else sigma
+    A = _shifted(K, M, sigma)
     try:
-        return factorize(A, backend, definite=True)
+        lu = factorize(A, backend, definite=True)
     except SolverError:
-        return factorize(A, backend)
+        lu = factorize(A, backend)
+    return sigma, lu, _without_zeros(M)
 
 
 def _default_shift(K, M):
@@ -127,10 +131,7 @@ def _block_lanczos(K, M, k, Rb, sigma=None, backend=None, tol=0.0, block=None, m
     1e-10)); OP y comes for free from the next block's substitutions.
     Returns the Ritz vectors (n, k), M-orthonormal. Shape: Rb (n, r)."""
     n = K.shape[0]
-    sigma = _default_shift(K, M) if sigma is None else sigma
-    A = _shifted(K, M, sigma)
-    lu = _factorize_shifted(A, backend)
-    M = _without_zeros(M)  # the assembled 12 x 12 node blocks of M are two-thirds zeros
+    sigma, lu, M = _shift_invert_setup(K, M, sigma, backend)
     b = block or max(8, min(k + 4, 32))
     tol = max(tol, 1e-10)  # relative residual of OP y = y / (lam - sigma), M-norm
 
@@ -196,12 +197,8 @@ def _block_lanczos(K, M, k, Rb, sigma=None, backend=None, tol=0.0, block=None, m
 
 
 def _shift_invert(K, M, n_want, sigma, backend, tol):
-    if sigma is None:
-        sigma = _default_shift(K, M)
-    A = _shifted(K, M, sigma)
-    lu = _factorize_shifted(A, backend)
-    M = _without_zeros(M)  # the assembled 12 x 12 node blocks of M are two-thirds zeros
-    op = spla.LinearOperator(A.shape, matvec=lu.solve, dtype=float)
+    sigma, lu, M = _shift_invert_setup(K, M, sigma, backend)
+    op = spla.LinearOperator(K.shape, matvec=lu.solve, dtype=float)
     ncv = min(K.shape[0], max(2 * n_want + 1, n_want + 20))
     try:
         return spla.eigsh(K, k=n_want, M=M, sigma=sigma, which="LM", OPinv=op, ncv=ncv, tol=tol)
