@@ -98,7 +98,7 @@ class P48ans(ElementVariant):
     def _G(self, tables):
         return np.zeros((len(tables.points), 1))
 
-    def kernel_name(self):
+    def kernel_name(self, tables=None, D=None):
         from ..kernels import assumed_response
         return "numba" if assumed_response is not None else "numpy"
 
