@@ -204,3 +204,28 @@ def cylindrical_panel(radius, angle, length, n_arc, n_len, thickness):
     e0[:, 2] = [0.0, 1.0, 0.0]
     e0[:, 3] = np.column_stack([np.sin(phi), 0 * phi, np.cos(phi)])
     return Mesh(nodes, flat.elements, thickness, e0, flat.J)
+
+
+def annular_plate(inner_radius, outer_radius, n_radial, n_angle, thickness, angle=2 * np.pi):
+    """Curved reference: an annular sector ``inner_radius`` <= r <= ``outer_radius`` [m],
+    0 <= theta <= ``angle`` [rad] in the xy-plane, ``n_radial`` x ``n_angle`` elements. The
+    polar directions live in the initial nodal gradients: r_x = e_r, r_y = e_theta, r_z = e3,
+    scaled in ``J`` by the element's radial and local arc lengths (x: radius, y: arc). With
+    ``angle`` = 2 pi the edges theta = 0 and 2 pi coincide but stay unconnected (a slit plate).
+    Node (i, j) at r_i, theta_j has index j (n_radial + 1) + i."""
+    _check_counts(n_radial, n_angle)
+    if not (0 < inner_radius < outer_radius and 0 < angle <= 2 * np.pi + 1e-12):
+        raise MeshError("annular plate: need 0 < inner_radius < outer_radius and 0 < angle <= 2 pi")
+    flat = rectangle(outer_radius - inner_radius, angle, n_radial, n_angle, thickness)
+    r = inner_radius + flat.nodes[:, 0]
+    theta = flat.nodes[:, 1]
+    c, s = np.cos(theta), np.sin(theta)
+    nodes = np.column_stack([r * c, r * s, 0 * r])
+    e0 = np.zeros_like(flat.e0)
+    e0[:, 0] = nodes
+    e0[:, 1] = np.column_stack([c, s, 0 * c])
+    e0[:, 2] = np.column_stack([-s, c, 0 * c])
+    e0[:, 3] = [0.0, 0.0, 1.0]
+    J = flat.J.copy()
+    J[:, :, 1, 1] *= r[flat.elements]  # arc length of the element at each node: r d theta
+    return Mesh(nodes, flat.elements, thickness, e0, J)

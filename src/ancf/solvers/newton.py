@@ -28,7 +28,17 @@ Strategies for the iteration matrix (``strategy=``):
   that, or when n would exceed the iterations left. The default price grows with the number
   of unknowns N, 4 log10(N) - 4 within [3, 15] (measured on plates: 3-6 below 400 unknowns,
   where the per-call overheads of both sides are alike, 11-15 from 1,000 to 13,000 unknowns,
-  where the tangent kernel and the factorisation dominate).
+  where the tangent kernel and the factorisation dominate). Once a held matrix has increased
+  the residual within a solve (a stale correction that overshoots, as thin shells in large
+  rotation do after every fresh step), every further correction of that solve takes a new
+  tangent: full Newton for the rest of it.
+
+``line_search=True`` (off by default) scales a correction dx by s where the residual is
+orthogonal to it, g(s) = dx . R(x + s dx) = 0 (for a conservative static problem g is the
+derivative of the potential energy along dx: the energy line search of Crisfield 1991, sect.
+9.5): s = 1 is kept when |g(1)| <= 0.8 |g(0)| or g(1) < 0, else s comes from regula falsi
+on [0, 1] (Illinois), at most ``max_backtracks`` residual evaluations; the residual of the
+accepted point is the next iteration's, so a full step costs nothing extra.
 
 Every strategy ends a converged solve with one more correction by the held factorisation
 from the last (already evaluated) residual, when that factorisation has just reduced the
@@ -71,7 +81,9 @@ class Newton:
     1e-3) after three iterations is divergence (None: only non-finite values are);
     ``refresh_cost``: "auto"'s price of a new tangent in iterations (default by the number
     of unknowns, :meth:`default_refresh_cost`); ``counters``: a
-    :class:`~ancf.solvers.system.Counters` whose ``iterations`` it advances.
+    :class:`~ancf.solvers.system.Counters` whose ``iterations`` it advances; ``line_search``:
+    the energy line search along every correction (see the module docstring), at most
+    ``max_backtracks`` further residual evaluations per correction.
     """
 
     QUADRATIC = 2.0  # auto: iterations a new tangent needs from a residual near convergence
@@ -82,7 +94,7 @@ class Newton:
         return float(np.clip(4.0 * np.log10(max(n, 1)) - 4.0, 3.0, 15.0))
 
     def __init__(self, strategy="full", tol=1e-8, max_iter=30, dtol=1e-12, diverge=None, refresh_cost=None,
-                 counters=None, stall_tol=None):
+                 counters=None, stall_tol=None, line_search=False, max_backtracks=4):
         if strategy not in STRATEGIES:
             raise InputError(f"newton = {strategy!r}: expected one of {', '.join(STRATEGIES)}")
         if not (np.isfinite(tol) and tol > 0):
@@ -95,6 +107,9 @@ class Newton:
         self._price = self.refresh_cost
         self.stall_tol = np.sqrt(tol) if stall_tol is None else stall_tol
         self.counters = counters
+        self.line_search = bool(line_search)
+        self.max_backtracks = int(max_backtracks)
+        self.backtracks = 0  # line-search reductions taken (all solves)
         self.rate = 0.0  # the last contraction of a stale correction (auto, carried across solves)
 
     # the state that decides the next solve's first iteration (saved in checkpoints)
@@ -120,8 +135,11 @@ class Newton:
         small = False
         r_prev = None
         fresh = False  # the held matrix was formed at the last iterate
+        pending = None  # the residual at x, already evaluated by the line search
+        self._stale_failed = False  # auto: a held matrix has increased the residual in this solve
         for it in range(self.max_iter + 1):
-            R, ref = problem.residual(x)
+            R, ref = problem.residual(x) if pending is None else pending
+            pending = None
             if self.refresh_cost is None:
                 self._price = self.default_refresh_cost(len(R))
             r = float(np.linalg.norm(R))
@@ -154,10 +172,42 @@ class Newton:
                 return NewtonResult(False, hist, it, tangents)
             if not np.all(np.isfinite(dx)):
                 return NewtonResult(False, hist, it, tangents)
-            small = problem.update(x, dx) <= self.dtol
+            if self.line_search:
+                pending, small = self._search(problem, x, dx, R)
+            else:
+                small = problem.update(x, dx) <= self.dtol
             if self.counters is not None:
                 self.counters.iterations += 1
         return NewtonResult(False, hist, self.max_iter, tangents)
+
+    def _search(self, problem, x, dx, R0):
+        """Apply s dx with s from the energy line search (module docstring); returns the
+        residual at the new x and whether the applied change was at round-off."""
+        x0 = np.array(x, copy=True)
+        g0 = float(np.dot(dx, R0))
+        lo, g_lo = 0.0, g0
+        hi, g_hi = None, None
+        s, side = 1.0, 0
+        for k in range(self.max_backtracks + 1):
+            small = problem.update(x, s * dx if s != 1.0 else dx) <= self.dtol
+            R1, ref1 = problem.residual(x)
+            g = float(np.dot(dx, R1)) if np.all(np.isfinite(R1)) else np.inf
+            if g0 >= 0 or abs(g) <= 0.8 * abs(g0) or (g < 0 and s == 1.0) or k == self.max_backtracks or small:
+                return (R1, ref1), small
+            if g < 0:  # still descending: the root lies above s
+                lo, g_lo = s, g
+                if side == -1:
+                    g_hi *= 0.5  # Illinois: halve the weight of the end point kept twice
+                side = -1
+            else:
+                hi, g_hi = s, (g if np.isfinite(g) else 1e3 * abs(g0))
+                if side == 1:
+                    g_lo *= 0.5
+                side = 1
+            s_new = lo - g_lo * (hi - lo) / (g_hi - g_lo)
+            s = float(np.clip(s_new, lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo)))
+            x[...] = x0
+            self.backtracks += 1
 
     def _needs_tangent(self, problem, it, r, r_prev, ref, fresh):
         if self.strategy == "full" or not problem.has_tangent():
@@ -165,11 +215,16 @@ class Newton:
         if self.strategy == "modified":
             return r_prev is not None and r > 0.5 * r_prev
         # auto: the contraction of the held matrix, measured now or carried from the last step
+        if self._stale_failed:
+            return True
         if r_prev is None:
             return self._stale_too_slow(it, r, self.rate, ref)
         rho = r / r_prev
         if fresh:  # the held matrix is this step's tangent: keep it while it converges
             return rho >= 0.5
+        if rho >= 1.0:  # a held matrix overshot: new tangents for the rest of this solve
+            self._stale_failed = True
+            return True
         return self._stale_too_slow(it, r, rho, ref)
 
     def _final_correction(self, problem, x, R):

@@ -1,4 +1,5 @@
-"""Static equilibrium F_e(e) = lambda F_ext(e): Newton-Raphson with load steps and cut-back."""
+"""Static equilibrium F_e(e) = lambda F_ext(e): Newton-Raphson with adaptive load steps and
+cut-back."""
 import time
 
 import numpy as np
@@ -9,6 +10,7 @@ from ..results import StaticResult
 from .linear import threads as _threads
 from .newton import Newton
 from .progress import progress_reporter
+from .steps import ROTATION_LIMIT, TARGET_ITERATIONS, first_increment, load_vector, step_factor
 from .system import SerialSystem, Terms, check_positive_int, prescribed_values
 
 _prescribed = prescribed_values  # the former name
@@ -62,19 +64,33 @@ class StaticProblem:
 
 def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=30, max_cuts=12,
                  callback=None, e_start=None, system=None, linear_solver=None, threads=None, newton="auto",
-                 progress=None, raise_on_failure=True, backend=None):
+                 progress=None, raise_on_failure=True, backend=None, adaptive=True, line_search=False,
+                 target_iterations=None, max_iter_adaptive=None, rotation_limit=None):
     """Solve the static problem of ``model``; see :meth:`ancf.Model.solve_static`.
 
     Newton on the exact tangent (elastic plus load stiffness; ``newton="auto"`` keeps a
-    factorisation while it converges fast, "full" refreshes it every iteration) for each load
-    factor lambda = i / steps; converged when ||R_free|| <= rtol max(||F_ext||, ||F_e||), or when the
+    factorisation while it converges fast, "full" refreshes it every iteration) for load
+    factors from 0 to 1; converged when ||R_free|| <= rtol max(||F_ext||, ||F_e||), or when the
     Newton increment reaches round-off, ||du||_inf <= dtol max(1, |e|_inf), with the residual
     below sqrt(rtol) (absolute coordinates resolve positions to ~1e-16 of the model size,
-    which bounds the attainable residual of stiff thin plates under small loads). A step
-    that diverges (residual growth, non-finite values, singular tangent, ``max_iter``
-    iterations) is halved, at most ``max_cuts`` times, from the last converged state; then
+    which bounds the attainable residual of stiff thin plates under small loads).
+
+    Steps (``adaptive=True``, the default): the first is 1 / ``steps``, or less if its linear
+    predictor would change a nodal gradient by more than ``rotation_limit`` (about a rotation
+    in rad; :func:`~ancf.solvers.steps.first_increment`; default
+    :data:`~ancf.solvers.steps.ROTATION_LIMIT` with ``steps=1``, none when a number of steps is
+    asked for, 0: none); after a converged step of n Newton
+    corrections the next is scaled by :func:`~ancf.solvers.steps.step_factor` (n against
+    ``target_iterations``, default by strategy, :data:`~ancf.solvers.steps.TARGET_ITERATIONS`):
+    it grows after easy steps and shrinks after hard ones, never beyond 1 / ``steps``. A step that fails
+    (residual growth, non-finite values, singular tangent, ``max_iter`` corrections, or, once
+    a step has been cut, ``max_iter_adaptive`` corrections, default 3 ``target_iterations``)
+    is halved from the last converged state, at most ``max_cuts`` times in a row; then
     :class:`ConvergenceError` (or, with ``raise_on_failure=False``, the last converged state
-    with ``converged = False``).
+    with ``converged = False``). ``adaptive=False``: the former fixed steps lambda = i / steps,
+    halved on failure and never grown again, at most ``max_cuts`` halvings in all.
+    ``line_search``: backtracking on the residual norm in every Newton iteration
+    (:class:`~ancf.solvers.newton.Newton`).
 
     ``system``: a :class:`~ancf.solvers.system.System` (default a
     :class:`~ancf.solvers.system.SerialSystem` with ``linear_solver`` and ``threads``;
@@ -95,11 +111,18 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
             _check_finite(e, "linear solve")
             counters.steps += 1
             return StaticResult(model, e, [], [1.0], True, time.perf_counter() - t0, counters.copy())
-        solver = Newton(newton, tol=rtol, max_iter=max_iter, dtol=dtol, diverge=1e3, counters=counters)
+        solver = Newton(newton, tol=rtol, max_iter=max_iter, dtol=dtol, diverge=1e3, counters=counters,
+                        line_search=line_search)
+        target = float(target_iterations or TARGET_ITERATIONS[newton])
+        short = max(int(max_iter_adaptive or 3 * target), 1)
         report = progress_reporter(progress, 1.0, "static", unit="load")
         e = (model.e0 if e_start is None else np.asarray(e_start, dtype=float)).copy()
         history, lams = [], []
-        lam, dlam, cuts = 0.0, 1.0 / steps, 0
+        lam, dlam, cuts, in_row = 0.0, 1.0 / steps, 0, 0
+        if rotation_limit is None:
+            rotation_limit = ROTATION_LIMIT if steps == 1 else 0.0
+        if adaptive and rotation_limit:
+            dlam = min(dlam, _first_increment(model, system, e, rotation_limit))
         converged = True
         try:
             while lam < 1.0 - 1e-14:
@@ -107,6 +130,9 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
                 e_try = e.copy()
                 fixed, values = prescribed_values(model, lam_try)
                 e_try[fixed] = values
+                # once a step has had to be cut, a step that needs many more corrections than
+                # the target fails early: halving it is cheaper than iterating on
+                solver.max_iter = min(max_iter, short) if adaptive and cuts else max_iter
                 result = solver.solve(StaticProblem(model, system, lam_try), e_try)
                 history.append({"load_factor": lam_try, "residuals": result.residuals,
                                 "converged": result.converged})
@@ -119,11 +145,15 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
                     if callback is not None:
                         callback(lam, e)
                     report(lam, result.iterations)
+                    in_row = 0
+                    if adaptive:
+                        dlam = min(dlam * step_factor(result.iterations, target), 1.0 / steps)
                 else:
                     cuts += 1
+                    in_row += 1
                     counters.cutbacks += 1
                     system.release()
-                    if cuts > max_cuts:
+                    if (in_row if adaptive else cuts) > max_cuts:
                         if not raise_on_failure:
                             converged = False
                             break
@@ -135,6 +165,21 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
         finally:
             report.close()
     return StaticResult(model, e, history, lams, converged, time.perf_counter() - t0, counters.copy())
+
+
+def _first_increment(model, system, e, limit):
+    """The first load increment by :func:`~ancf.solvers.steps.first_increment`: the tangent at
+    the start (held for Newton's first correction) and one substitution with the load vector."""
+    system.linearize(e, Terms(stiffness=1.0, load=0.0))
+    a = np.zeros(model.n_dof)
+    try:
+        a[system.free] = system.solve(load_vector(model, system, e))
+    except SolverError:
+        system.release()
+        return np.inf
+    fixed = model.fixed_dofs
+    a[fixed] = model.fixed_values - model.e0[fixed]
+    return first_increment(model, a, limit)
 
 
 def _check_finite(e, what):
