@@ -294,6 +294,28 @@ class Model:
         system = options.pop("system", None) or self.system(assembly, linear_solver, threads, petsc=petsc)
         return solve_static(self, steps=steps, linear=linear, system=system, **options)
 
+    def solve_path(self, control="arc-length", *, assembly="serial", linear_solver=None, threads=None,
+                   petsc=None, **options):
+        """Trace the equilibrium path F_e(e) = lambda F_ext(e) through limit points (snap-through,
+        snap-back): ``control`` "arc-length" (Crisfield's cylindrical or spherical constraint),
+        "displacement" (``node``, ``coordinate`` and a target ``displacement``) or "load"; stops
+        at a target ``load_factor`` (default 1) or ``displacement``. See
+        :func:`ancf.solvers.path.solve_path` for the options. Returns a
+        :class:`ancf.results.PathResult` (load factors, states, negative pivots per state,
+        counters, ``plot()``)."""
+        from .solvers.path import solve_path
+        system = options.pop("system", None) or self.system(assembly, linear_solver, threads, petsc=petsc)
+        return solve_path(self, control=control, system=system, **options)
+
+    def solve_buckling(self, k=4, e=None, *, linear_solver=None, threads=None, **options):
+        """Linearised buckling (K_0 + lambda K_sigma) phi = 0 about the reference or a
+        prestressed state ``e`` (an array, or a static or path result): the ``k`` lowest
+        positive load factors, ascending, and their mode shapes. See
+        :mod:`ancf.solvers.buckling` for the K_sigma used. Returns a
+        :class:`ancf.results.BucklingResult`."""
+        from .solvers.buckling import solve_buckling
+        return solve_buckling(self, k=k, e=e, linear_solver=linear_solver, threads=threads, **options)
+
     def solve_modes(self, k=10, e=None, *, assembly="serial", linear_solver=None, backend=None, **options):
         """The k lowest elastic modes (plus free rigid-body modes) of K phi = omega^2 M phi,
         optionally about a prestressed configuration e (serial assembly only); "petsc"

@@ -206,3 +206,190 @@ class TimeHistory:
     def __repr__(self):
         return (f"TimeHistory({self.method}, {self.steps} steps to t = {self._t[-1]:.4g} s, "
                 f"{len(self._t)} stored, {self.seconds:.3g} s)")
+
+
+class PathResult:
+    """An equilibrium path (:func:`ancf.solvers.path.solve_path`): ``load_factors`` (n,) and
+    ``states`` (n, n_dof), state 0 the start; ``negative_pivots`` (n,): negative eigenvalues
+    of the tangent stiffness at each state (PARDISO's and SuperLU's inertia; -1 where the
+    linear solver does not tell), which changes at limit and bifurcation points;
+    ``iterations`` (n,): Newton corrections of each step; ``history``: every attempted step
+    (load factor, residuals, converged); ``stopped``: "load_factor", "displacement",
+    "max_steps" or "not converged"; ``counters`` (steps, cut-backs, iterations,
+    factorisations, ...); ``control`` and ``coordinate`` (the global index of the controlled
+    or monitored coordinate, or None)."""
+
+    def __init__(self, model, load_factors, states, negative_pivots, iterations, history, converged, stopped,
+                 control, coordinate, seconds, counters):
+        self.model = model
+        self.load_factors = np.asarray(load_factors, dtype=float)
+        self.states = np.asarray(states, dtype=float)
+        self.negative_pivots = np.array([-1 if p is None else int(p) for p in negative_pivots], dtype=int)
+        self.iterations = np.asarray(iterations, dtype=int)
+        self.history = history
+        self.converged = converged
+        self.stopped = stopped
+        self.control = control
+        self.coordinate = coordinate
+        self.seconds = seconds
+        self.counters = counters
+
+    def __len__(self):
+        return len(self.load_factors)
+
+    @property
+    def e(self):
+        """The last state (n_dof,)."""
+        return self.states[-1]
+
+    @property
+    def load_factor(self):
+        return float(self.load_factors[-1])
+
+    def displacement(self, node, state=-1):
+        """r - r0 of ``node`` at ``state`` (an index, default the last). [m]"""
+        n = int(node)
+        return self.states[state, 12 * n:12 * n + 3] - self.model.e0[12 * n:12 * n + 3]
+
+    def displacements(self, node):
+        """r - r0 of ``node`` along the path. Shape: (n, 3) [m]"""
+        n = int(node)
+        return self.states[:, 12 * n:12 * n + 3] - self.model.e0[12 * n:12 * n + 3]
+
+    def values(self, node=None, name=None):
+        """The change of one coordinate (``name`` of ancf.constraints.NAMES, at ``node``;
+        default the controlled or monitored one) along the path. Shape: (n,)"""
+        if node is None:
+            if self.coordinate is None:
+                raise ValueError("values(): give node= and name= (the path has no monitored coordinate)")
+            d = self.coordinate
+        else:
+            from .constraints import coordinate_offsets
+            d = 12 * int(node) + coordinate_offsets(name or "r3")[0]
+        return self.states[:, d] - self.model.e0[d]
+
+    def limit_points(self):
+        """Indices of the states where the load factor has a local extremum along the path
+        (limit points, to the sampling of the path)."""
+        lam = self.load_factors
+        d = np.diff(lam)
+        return np.flatnonzero(d[:-1] * d[1:] < 0) + 1
+
+    def stability_changes(self):
+        """Indices of the states whose number of negative pivots differs from the state before."""
+        p = self.negative_pivots
+        return np.flatnonzero((p[1:] != p[:-1]) & (p[1:] >= 0) & (p[:-1] >= 0)) + 1
+
+    def plot(self, path=None, node=None, name=None, reference=None, label="ancf", xlabel=None,
+             ylabel="load factor", title=None, scale=1.0, ax=None):
+        """Load-displacement curve: the load factor (times ``scale``) against the change of a
+        coordinate (default the controlled or monitored one; ``node``/``name`` pick another),
+        states with a negative pivot count above the first marked; ``reference``: optional
+        (x, y) arrays drawn beside it (a published curve). Written to ``path`` (PNG,
+        atomically) when given; returns the figure."""
+        from .plot import _plt, _save
+        plt = _plt()
+        u = self.values(node, name)
+        if ax is None:
+            fig, ax = plt.subplots(figsize=(5.5, 4.0))
+        else:
+            fig = ax.figure
+        lam = scale * self.load_factors
+        ax.plot(u, lam, "-", color="tab:blue", lw=1.2, label=label)
+        ok = self.negative_pivots >= 0
+        unstable = ok & (self.negative_pivots > self.negative_pivots[0])
+        ax.plot(u[~unstable], lam[~unstable], ".", color="tab:blue", ms=4)
+        if unstable.any():
+            ax.plot(u[unstable], lam[unstable], "x", color="tab:red", ms=4, label="unstable (negative pivots)")
+        if reference is not None:
+            ax.plot(reference[0], reference[1], "o", mfc="none", color="k", ms=4, label="reference")
+        d = self.coordinate if node is None else None
+        from .constraints import NAMES
+        what = (f"node {d // 12} {NAMES[d % 12]}" if d is not None else f"node {node} {name or 'r3'}")
+        ax.set_xlabel(xlabel or f"displacement {what} [m]")
+        ax.set_ylabel(ylabel)
+        if title:
+            ax.set_title(title)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        if path is not None:
+            _save(fig, path)
+        return fig
+
+    def to_vtk(self, folder, name="path", every=1, refine=4):
+        """A ParaView series of the states (time = state index): ``folder/name.pvd``."""
+        from .io.vtk import write_series
+        idx = np.arange(0, len(self), every)
+        return write_series(self.model, folder, name, idx.astype(float), self.states[idx], refine=refine)
+
+    def rows(self, node=None, name=None):
+        """One dict per state: index, load factor, negative pivots, iterations, and the change
+        of the monitored coordinate (if any)."""
+        u = None
+        if node is not None or self.coordinate is not None:
+            u = self.values(node, name)
+        return [{"state": i, "load_factor": float(lam), "negative_pivots": int(p), "iterations": int(n),
+                 **({} if u is None else {"displacement": float(u[i])})}
+                for i, (lam, p, n) in enumerate(zip(self.load_factors, self.negative_pivots, self.iterations))]
+
+    def __repr__(self):
+        state = "" if self.converged else ", NOT CONVERGED"
+        return (f"PathResult({self.control}, {len(self) - 1} steps to load factor {self.load_factor:.4g}, "
+                f"stopped at {self.stopped}{state}, {int(self.iterations.sum())} Newton iterations, "
+                f"{self.seconds:.3g} s)")
+
+
+class BucklingResult:
+    """Linearised buckling (:func:`ancf.solvers.buckling.solve_buckling`): ``load_factors``
+    (k,) ascending, the factors of the load at which (K_0 + lambda K_sigma) phi = 0, counted
+    from the state ``e`` at ``base`` (so the critical loads are base + lambda times the
+    model's loads); ``shapes`` (n_dof, k): the mode shapes, scaled to a largest position
+    component of 1 (zero on fixed coordinates); ``negative_pivots`` of K_0."""
+
+    def __init__(self, model, load_factors, shapes, e, base, negative_pivots, seconds, counters=None):
+        self.model = model
+        self.load_factors = np.asarray(load_factors, dtype=float)
+        self.shapes = np.asarray(shapes, dtype=float)
+        self.e = e
+        self.base = float(base)
+        self.negative_pivots = negative_pivots
+        self.seconds = seconds
+        self.counters = counters
+
+    @property
+    def critical_loads(self):
+        """base + load_factors: the total load factors at buckling."""
+        return self.base + self.load_factors
+
+    def state(self, i, amplitude):
+        """e + amplitude * shape i: a buckled configuration for drawing (amplitude in m)."""
+        return self.e + amplitude * self.shapes[:, i]
+
+    def rows(self):
+        return [{"index": i + 1, "load_factor": float(l)} for i, l in enumerate(self.load_factors)]
+
+    def to_vtk(self, folder, name="buckling", amplitude=None, refine=4):
+        """A ParaView series with one buckled shape per mode (time = mode number):
+        ``folder/name.pvd``; ``amplitude`` default a tenth of the model's size [m]."""
+        from .io.vtk import write_series
+        amp = self._amplitude(amplitude)
+        es = [self.state(i, amp) for i in range(self.shapes.shape[1])]
+        return write_series(self.model, folder, name, np.arange(1.0, len(es) + 1), es, refine=refine)
+
+    def plot(self, path, indices=None, amplitude=0.15):
+        """A panel of the mode shapes (the modal panel of :func:`ancf.plot.mode_panel`) with
+        their load factors."""
+        from .plot import mode_panel
+        idx = list(range(min(len(self.load_factors), 8))) if indices is None else list(indices)
+        mode_panel(self, idx, path, [f"mode {i + 1}: load factor {self.load_factors[i]:.5g}" for i in idx],
+                   amplitude=amplitude)
+
+    def _amplitude(self, amplitude):
+        if amplitude is not None:
+            return float(amplitude)
+        return 0.1 * float(np.ptp(self.model.mesh.nodes, axis=0).max())
+
+    def __repr__(self):
+        first = f", first {self.load_factors[0]:.6g}" if len(self.load_factors) else ""
+        return f"BucklingResult({len(self.load_factors)} load factors{first}, {self.seconds:.3g} s)"
