@@ -199,8 +199,9 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
 
     ``steps``: the first increment is 1/steps of the target (load factor, or displacement
     under displacement control), less if its linear predictor would change a nodal gradient
-    by more than ``rotation_limit``; an arc-length step predicts at most 1/steps of the
-    target load factor (so stiff stretches of a path are sampled too); the next ones follow
+    by more than ``rotation_limit``; no step is larger than 1/steps of the target (an
+    arc-length step's predictor: of the target load factor), so that every stretch of the
+    path is sampled; the next ones follow
     :func:`~ancf.solvers.steps.step_factor` (aiming at ``target_iterations`` corrections a
     step, default by strategy), at most ``max_step`` times the first (None: no limit). A step
     that fails is halved, at most ``max_cuts`` times in a row; then :class:`ConvergenceError`,
@@ -281,6 +282,7 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
         else:
             size0 = dlam0
             make = lambda size: Load(size)  # noqa: E731
+        steps_cap = abs(load_factor or 1.0) / steps / abs(size0) if control == "load" else None
         force_scale = 1e-3 * abs(dlam0) * float(np.linalg.norm(model.external_forces(e)))
         size = size0
         report = progress_reporter(progress, abs(load_factor or 1.0), "path", unit="load")
@@ -291,9 +293,10 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
             while len(states) <= max_steps:
                 # landing: clip load and displacement steps at their own target
                 if control == "load":
-                    size = np.copysign(min(abs(size), abs(load_factor - x[-1])), size)
+                    size = np.copysign(min(abs(size), abs(size0) * steps_cap, abs(load_factor - x[-1])), size)
                 elif control == "displacement":
-                    size = np.copysign(min(abs(size), abs(displacement - watched(x))), size)
+                    size = np.copysign(min(abs(size), abs(displacement) / steps,
+                                           abs(displacement - watched(x))), size)
                 if control == "arc-length":  # at most 1/steps of the target load a step (on stiff paths)
                     size = min(size, dlam_max * np.sqrt(a @ (w * a) + psi2))
                 con = make(size)
@@ -329,11 +332,15 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                 elif (displacement is not None and control != "displacement"
                       and _crossed(watched(x), watched(x_new), displacement)):
                     crossed = Displacement(k, displacement - watched(x))
+                n_its = result.iterations
                 if crossed is not None:
                     ok2, x_land, res2 = _step(model, system, solver, x, None, crossed, 1.0, force_scale,
                                               guess=_interpolate(x, x_new, crossed, dof))
+                    history.append({"load_factor": float(x_land[-1]), "residuals": res2.residuals, "converged": ok2,
+                                    "landing": True})
                     if ok2:
-                        x_new, result = x_land, res2
+                        x_new = x_land
+                        n_its += res2.iterations
                     stopped = "load_factor" if isinstance(crossed, Load) else "displacement"
                 elif control == "load" and abs(x_new[-1] - load_factor) <= 1e-12 * abs(load_factor):
                     stopped = "load_factor"
@@ -348,10 +355,10 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                 states.append(x[:-1].copy())
                 lams.append(float(x[-1]))
                 pivots.append(neg)
-                its.append(result.iterations)
+                its.append(n_its)
                 if callback is not None:
                     callback(x[-1], x[:-1])
-                report(abs(x[-1]), result.iterations)
+                report(abs(x[-1]), n_its)
                 if stopped != "max_steps":
                     break
                 size *= step_factor(result.iterations, target)
