@@ -78,7 +78,7 @@ MALFORMED = {
     "empty quad mesh": ('type = "rectangle"', 'type = "quad_mesh"\nnodes = []\nelements = []', "empty mesh"),
     "unknown key": ("E = 1e9", "E = 1e9\nyoung = 2", "unknown key 'young'"),
     "invalid TOML": ("[analysis]", "[analysis", "not valid TOML"),
-    "unknown analysis": ('type = "static"', 'type = "buckling"', "expected one of static"),
+    "unknown analysis": ('type = "static"', 'type = "creep"', "expected one of static"),
     "dynamic without dt": ('type = "static"', 'type = "dynamic"\nt_end = 1.0', "needs key 'dt'"),
     "negative dt": ('type = "static"', 'type = "dynamic"\nt_end = 1.0\ndt = -0.1', "dt = -0.1"),
     "modal without density": ([("rho = 1000", "rho = 0"), ('type = "static"', 'type = "modal"')], None,

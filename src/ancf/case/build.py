@@ -83,7 +83,7 @@ def build_model(case):
         if len(p) != 3:
             raise CaseError(f"{src}: [output] points[{i}] = {p!r}: expected [x, y, z]")
         points.append(mesh.nearest_node(p))
-    if case["analysis"]["type"] == "static":
+    if case["analysis"]["type"] in ("static", "path", "buckling"):
         from ..solvers.static import check_constrained
         try:
             check_constrained(model)

@@ -28,7 +28,7 @@ def run_case(case, out, progress=None, backend=None, petsc_solver="auto"):
     if backend == "petsc":
         from .. import petsc
         writer = petsc.rank() == 0
-        if kind == "dynamic":
+        if kind in ("dynamic", "path", "buckling"):
             from ..errors import CaseError
             raise CaseError(f"{case.get('_path')}: --backend petsc solves static and modal analyses only")
     if not writer:  # other MPI ranks take part in the solve and write nothing
@@ -142,4 +142,45 @@ def _dynamic(case, model, nodes, stage, progress):
     return out
 
 
-_RUNNERS = {"static": _static, "modal": _modal, "dynamic": _dynamic}
+def _path(case, model, nodes, stage, progress):
+    """Path following: result.json with the path, load_displacement.png, a VTK series."""
+    a, o = case["analysis"], case["output"]
+    node = model.mesh.nearest_node(a["at"]) if a["at"] is not None else (nodes[0] if nodes else None)
+    result = model.solve_path(control=a["control"], constraint=a["constraint"], load_factor=a["load_factor"],
+                              displacement=a["displacement"], node=node, coordinate=a["coordinate"],
+                              steps=a["steps"], max_steps=a["max_steps"],
+                              progress=(lambda lam, its: progress(f"load factor {lam:.4g}")) if progress else None)
+    out = {"converged": result.converged, "stopped": result.stopped, "steps": len(result) - 1,
+           "load_factors": result.load_factors.tolist(), "negative_pivots": result.negative_pivots.tolist(),
+           "newton_iterations": result.iterations.tolist(), "counters": result.counters.as_dict(),
+           "limit_points": result.limit_points().tolist(), "stability_changes": result.stability_changes().tolist(),
+           "points": _points(model, result.e, nodes)}
+    if node is not None:
+        out["monitored"] = {"node": int(node), "coordinate": a["coordinate"],
+                            "reference": model.mesh.nodes[node].tolist(), "displacement": result.values().tolist()}
+    np.savez_compressed(os.path.join(stage, "path.npz"), load_factors=result.load_factors, states=result.states,
+                        negative_pivots=result.negative_pivots)
+    if o["vtk"]:
+        result.to_vtk(os.path.join(stage, "vtk"), "path")
+    if o["plots"]:
+        if node is None:  # the node that moved most
+            node = int(np.argmax(np.linalg.norm((result.e - model.e0).reshape(-1, 12)[:, :3], axis=1)))
+        result.plot(os.path.join(stage, "load_displacement.png"), node=node, name=a["coordinate"])
+    return out
+
+
+def _buckling(case, model, nodes, stage, progress):
+    """Linearised buckling: result.json with the load factors, the mode shapes as VTK and a plot."""
+    a, o = case["analysis"], case["output"]
+    result = model.solve_buckling(k=a["modes"])
+    if progress:
+        progress("buckling")
+    out = {"load_factors": result.load_factors.tolist(), "modes": result.rows()}
+    if o["vtk"]:
+        result.to_vtk(os.path.join(stage, "vtk"))
+    if o["plots"]:
+        result.plot(os.path.join(stage, "buckling_modes.png"))
+    return out
+
+
+_RUNNERS = {"static": _static, "modal": _modal, "dynamic": _dynamic, "path": _path, "buckling": _buckling}

@@ -43,10 +43,10 @@ SECTIONS = {
         ("k_s", NUMBER, 1.0, "shear correction factor (plane-stress law)", None),
     ],
     "analysis": [
-        ("type", STRING, REQUIRED, "what to solve", ("static", "modal", "dynamic")),
-        ("steps", INTEGER, 1, "static: load steps", None),
+        ("type", STRING, REQUIRED, "what to solve", ("static", "modal", "dynamic", "path", "buckling")),
+        ("steps", INTEGER, 1, "static, path: load steps (the first is 1/steps of the target)", None),
         ("linear", BOOL, False, "static: solve K0 u = F instead of Newton", None),
-        ("modes", INTEGER, 10, "modal: number of elastic modes", None),
+        ("modes", INTEGER, 10, "modal: number of elastic modes; buckling: number of buckling modes", None),
         ("t_end", NUMBER, None, "dynamic: end time [s], >= 0", None),
         ("dt", NUMBER, None, "dynamic: time step [s], > 0", None),
         ("method", STRING, "generalized-alpha", "dynamic: integrator",
@@ -55,6 +55,15 @@ SECTIONS = {
         ("rayleigh", INTLIST + "/numbers", None, "dynamic: Rayleigh damping (alpha [1/s], beta [s])", None),
         ("initial_spin", VECTOR3, None, "dynamic: initial angular velocity about the plate centre [rad/s]",
          None),
+        ("control", STRING, "arc-length", "path: what a step prescribes", ("arc-length", "displacement", "load")),
+        ("constraint", STRING, "cylindrical", "path: arc-length constraint", ("cylindrical", "spherical")),
+        ("load_factor", NUMBER, None, "path: target load factor (default 1; none under displacement control)",
+         None),
+        ("displacement", NUMBER, None, "path: target change of the monitored coordinate [m]", None),
+        ("at", VECTOR3, None, "path: reference position of the controlled or monitored node (the nearest "
+         "node; default the first output point) [m]", None),
+        ("coordinate", STRING, "r3", "path: the controlled or monitored coordinate (r1 .. rz3)", None),
+        ("max_steps", INTEGER, 200, "path: at most this many steps", None),
     ],
     "output": [
         ("vtk", BOOL, True, "write VTK files (.vtu / .pvd) for ParaView", None),
@@ -209,9 +218,9 @@ def validate(data, source="<case>"):
         if load["type"] == "gravity" and case["material"]["rho"] <= 0:
             c.fail(where, "gravity needs [material] rho > 0")
         case["loads"].append(load)
-    if case["analysis"]["type"] == "static" and not case["loads"] and not any(
+    if case["analysis"]["type"] in ("static", "path", "buckling") and not case["loads"] and not any(
             con["value"] is not None for con in case["constraints"]):
-        c.fail("[[loads]]", "a static analysis needs at least one load or prescribed value")
+        c.fail("[[loads]]", f"a {case['analysis']['type']} analysis needs at least one load or prescribed value")
     return case
 
 
@@ -248,6 +257,8 @@ def _check_material(c, m):
 
 
 def _check_analysis(c, a, m):
+    if a["type"] in ("path", "buckling"):
+        return _check_stability(c, a)
     if a["type"] == "static":
         if a["steps"] < 1:
             c.fail(f"[analysis] steps = {a['steps']}", "must be >= 1")
@@ -268,6 +279,23 @@ def _check_analysis(c, a, m):
             c.fail(f"[analysis] rayleigh = {a['rayleigh']!r}", "expected two numbers >= 0 (alpha, beta)")
         if m["rho"] <= 0:
             c.fail("[material] rho", "a dynamic analysis needs rho > 0")
+
+
+def _check_stability(c, a):
+    """[analysis] of type path or buckling."""
+    for key in ("steps", "modes", "max_steps"):
+        if a[key] < 1:
+            c.fail(f"[analysis] {key} = {a[key]}", "must be >= 1")
+    if a["type"] == "buckling":
+        return
+    from ..constraints import NAMES
+    if a["coordinate"] not in NAMES:
+        c.fail(f"[analysis] coordinate = {a['coordinate']!r}", f"expected one of {' '.join(NAMES)}")
+    for key in ("load_factor", "displacement"):
+        if a[key] == 0:
+            c.fail(f"[analysis] {key} = 0", "a target must be non-zero")
+    if a["control"] == "displacement" and a["displacement"] is None:
+        c.fail("[analysis]", "control = 'displacement' needs key 'displacement' (the target) and 'at'")
 
 
 def load_case(path):
