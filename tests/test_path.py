@@ -187,9 +187,10 @@ def test_hinged_roof_snaps_through_past_both_limit_points():
     assert result.converged and result.stopped == "load_factor"
     assert np.all(np.diff(w) > 0)  # snap-through: the deflection grows all along
     (upper, w_up), (lower, w_low) = pb.extrema(result.load_factors, w)
-    (ref_up, _), (ref_low, _) = pb.extrema(pb.SZE_ROOF_127[:, 0], pb.SZE_ROOF_127[:, 1])
-    assert upper == pytest.approx(0.7421, rel=0.02)
-    assert lower == pytest.approx(0.1729, rel=0.10)
+    (ref_up, _), (ref_low, _) = pb.extrema(pb.SZE_ROOF_127[:, 0], pb.SZE_ROOF_127[:, 1], refine=False)
+    assert (ref_up, ref_low) == (0.7421, 0.1729)
+    assert upper == pytest.approx(ref_up, rel=0.02)
+    assert lower == pytest.approx(ref_low, rel=0.10)
     unstable = w[result.negative_pivots == 1]
     assert w_up < unstable.min() and unstable.max() < w_low
     assert set(result.negative_pivots[(w < w_up) | (w > w_low)]) == {0}
@@ -209,6 +210,9 @@ def test_thin_hinged_roof_snaps_back():
     assert len(loads) == 2 and len(turns) == 2
     (upper, _), (lower, _) = loads
     (w_max, _), (w_min, _) = turns
+    ref = [a for a, _ in pb.extrema(pb.SZE_ROOF_635[:, 0], pb.SZE_ROOF_635[:, 1], refine=False)]
+    ref += [a for a, _ in pb.extrema(pb.SZE_ROOF_635[:, 1], pb.SZE_ROOF_635[:, 0], refine=False)]
+    assert ref == [0.1953, -0.1288, 17.008, 14.451]
     assert upper == pytest.approx(0.1953, rel=0.02)
     assert lower == pytest.approx(-0.1288, rel=0.02)
     assert w_max == pytest.approx(17.008, rel=0.02)

@@ -155,14 +155,18 @@ def slit_annulus(n_radial=6, n_angle=30, element="P48ans"):
 # -- reading a traced path -----------------------------------------------------------------
 
 
-def extrema(y, x):
-    """Local extrema of y along a sampled path, refined by the parabola through each sampled
-    extremum and its neighbours in the path's chord length: [(y, x at it), ...]."""
+def extrema(y, x, refine=True):
+    """Local extrema of y along a sampled path: [(y, x at it), ...]; ``refine``: by the
+    parabola through each sampled extremum and its neighbours in the path's chord length
+    (else the sampled values, e.g. of a published table)."""
     y, x = np.asarray(y, float), np.asarray(x, float)
     s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x) / np.ptp(x), np.diff(y) / np.ptp(y)))])
     out = []
     for i in range(1, len(y) - 1):
         if (y[i] - y[i - 1]) * (y[i + 1] - y[i]) < 0:
+            if not refine:
+                out.append((float(y[i]), float(x[i])))
+                continue
             cy = np.polyfit(s[i - 1:i + 2], y[i - 1:i + 2], 2)
             cx = np.polyfit(s[i - 1:i + 2], x[i - 1:i + 2], 2)
             t = -cy[1] / (2 * cy[0])
