@@ -206,7 +206,11 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
     step, default by strategy), at most ``max_step`` times the first (None: no limit). A step
     that fails is halved, at most ``max_cuts`` times in a row; then :class:`ConvergenceError`,
     or with ``raise_on_failure=False`` the path so far (``converged = False``).
-    ``constraint``: "cylindrical" or "spherical" (arc-length). ``newton``, ``rtol``, ``dtol``,
+    An arc-length step is refused (and halved) when its converged increment points back
+    along the path (an angle above 90 degrees with the predictor) or changes the load factor
+    by more than twice 1/steps of the target (a jump to another branch along a stiff
+    direction, which the cylindrical constraint does not see). ``constraint``: "cylindrical"
+    or "spherical" (arc-length). ``newton``, ``rtol``, ``dtol``,
     ``max_iter``, ``line_search``: as in :func:`~ancf.solvers.static.solve_static`.
     ``callback(lam, e)`` after each step; ``progress``: True for a bar, or ``progress(lam,
     iterations)``. Returns a :class:`ancf.results.PathResult`.
@@ -306,6 +310,8 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                 elif control == "arc-length" and load_factor is not None and load_factor < 0:
                     sign = -1.0
                 ok, x_new, result = _step(model, system, solver, x, a, con, sign, force_scale)
+                if ok and control == "arc-length" and abs(x_new[-1] - x[-1]) > 2.0 * dlam_max:
+                    ok = False  # a jump to another branch along a stiff direction: refused
                 history.append({"load_factor": float(x_new[-1]), "residuals": result.residuals if result else [],
                                 "converged": ok})
                 if not ok:
