@@ -148,7 +148,7 @@ def build_model(case, check_memory=True, model_memory=True):
         from ..multibody.case import build_multibody
         build_multibody(model, case, src)
     points = [_on_plate(model, p, f"{src}: [output] points[{i}]") for i, p in enumerate(case["output"]["points"])]
-    if case["analysis"]["type"] == "static" and not model.multibody:  # mechanisms: checked by their solver
+    if case["analysis"]["type"] in ("static", "path", "buckling") and not model.multibody:  # mechanisms: checked by their solver
         from ..solvers.static import check_constrained
         try:
             check_constrained(model)

@@ -61,7 +61,7 @@ def run_case(case, out, progress=None, backend=None, petsc_solver="auto", resume
     if backend == "petsc":
         from .. import petsc
         writer = petsc.rank() == 0
-        if kind == "dynamic":
+        if kind in ("dynamic", "path", "buckling"):
             raise CaseError(f"{src}: --backend petsc solves static and modal analyses only")
     ckpt = checkpoint_path(out)
     if resume:
@@ -105,8 +105,10 @@ def run_case(case, out, progress=None, backend=None, petsc_solver="auto", resume
             summary.update(_static(case, model, points, stage, progress, backend, petsc_options))
         elif kind == "modal":
             summary.update(_modal(case, model, points, stage, progress, backend))
-        else:
+        elif kind == "dynamic":
             summary.update(_dynamic(case, model, points, stage, progress, ckpt, resume, note))
+        else:
+            summary.update(_STABILITY[kind](case, model, points, stage, progress))
         summary["backend"] = backend or "serial"
         summary["timings"] = {"build_s": t_build, "solve_and_output_s": time.perf_counter() - t1}
         write_json(os.path.join(stage, "result.json"), summary)
@@ -274,3 +276,47 @@ def _dynamic(case, model, points, stage, progress, ckpt, resume, note):
             plot.trajectory(points[0].position(e_all), os.path.join(stage, "trajectory.png"),
                             title=f"trajectory of the point {points[0].reference}", t=hist.t)
     return out
+
+
+def _path(case, model, points, stage, progress):
+    """Path following: result.json with the path, load_displacement.png, a VTK series."""
+    a, o = case["analysis"], case["output"]
+    node = model.mesh.nearest_node(a["at"]) if a["at"] is not None else (model.mesh.nearest_node(points[0].reference) if points else None)
+    result = model.solve_path(control=a["control"], constraint=a["constraint"], load_factor=a["load_factor"],
+                              displacement=a["displacement"], node=node, coordinate=a["coordinate"],
+                              steps=a["steps"], max_steps=a["max_steps"],
+                              progress=(lambda lam, its: progress(f"load factor {lam:.4g}")) if progress else None)
+    out = {"converged": result.converged, "stopped": result.stopped, "steps": len(result) - 1,
+           "load_factors": result.load_factors.tolist(), "negative_pivots": result.negative_pivots.tolist(),
+           "newton_iterations": result.iterations.tolist(), "counters": result.counters.as_dict(),
+           "limit_points": result.limit_points().tolist(), "stability_changes": result.stability_changes().tolist(),
+           "points": _points(model, result.e, points)}
+    if node is not None:
+        out["monitored"] = {"node": int(node), "coordinate": a["coordinate"],
+                            "reference": model.mesh.nodes[node].tolist(), "displacement": result.values().tolist()}
+    np.savez_compressed(os.path.join(stage, "path.npz"), load_factors=result.load_factors, states=result.states,
+                        negative_pivots=result.negative_pivots)
+    if o["vtk"]:
+        result.to_vtk(os.path.join(stage, "vtk"), "path")
+    if o["plots"]:
+        if node is None:  # the node that moved most
+            node = int(np.argmax(np.linalg.norm((result.e - model.e0).reshape(-1, 12)[:, :3], axis=1)))
+        result.plot(os.path.join(stage, "load_displacement.png"), node=node, name=a["coordinate"])
+    return out
+
+
+def _buckling(case, model, points, stage, progress):
+    """Linearised buckling: result.json with the load factors, the mode shapes as VTK and a plot."""
+    a, o = case["analysis"], case["output"]
+    result = model.solve_buckling(k=a["modes"])
+    if progress:
+        progress("buckling")
+    out = {"load_factors": result.load_factors.tolist(), "modes": result.rows()}
+    if o["vtk"]:
+        result.to_vtk(os.path.join(stage, "vtk"))
+    if o["plots"]:
+        result.plot(os.path.join(stage, "buckling_modes.png"))
+    return out
+
+
+_STABILITY = {"path": _path, "buckling": _buckling}
