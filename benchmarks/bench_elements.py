@@ -25,7 +25,7 @@ def main(argv=None):
         tf = best_of(lambda: model.internal(e, tangent=False))
         tk = best_of(lambda: model.internal(e, tangent=True))
         rows.append({"element": name, "elements": mesh.n_elements, "force_s": tf, "force_tangent_s": tk,
-                     "kernel": model.element.kernel_name()})
+                     "kernel": model.element_set.kernel})
     base = next(r for r in rows if r["element"] == "P48")
     for r in rows:
         r["force_ratio_to_P48"] = r["force_s"] / base["force_s"]

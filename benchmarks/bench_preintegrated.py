@@ -23,15 +23,15 @@ def main(argv=None):
     args = ap.parse_args(argv)
     model = ancf.Model(ancf.rectangle(1.0, 1.0, args.n, args.n, 0.01), ancf.Material(2.1e11, 0.3))
     e_el = model.dofmap.gather(model.e0 + 1e-4 * np.random.default_rng(0).standard_normal(model.n_dof))
-    el = model.element
+    s = model.element_set
     t0 = time.perf_counter()
     pre = PreIntegratedSVK(model.tables, model.D)
     t_build = time.perf_counter() - t0
-    numpy_kernel = lambda tan: el.response_numpy(model.tables, e_el, model.D, tan)  # noqa: E731
-    kernels = {"gauss_compiled": lambda tan: el.response(model.tables, e_el, model.D, tan),
+    numpy_kernel = lambda tan: s._response_numpy(e_el, tan)  # noqa: E731
+    kernels = {"gauss_compiled": lambda tan: s.response(e_el, tan),
                "gauss_numpy": numpy_kernel,
                "preintegrated": lambda tan: pre.response(e_el, tan)}
-    out = {"elements": model.mesh.n_elements, "kernel_of_gauss_compiled": el.kernel_name(),
+    out = {"elements": model.mesh.n_elements, "kernel_of_gauss_compiled": s.kernel,
            "preintegrated_build_s": t_build, "rows": []}
     for name, fn in kernels.items():
         fn(True)  # warm-up

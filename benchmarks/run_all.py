@@ -57,16 +57,17 @@ def main():
     model = ancf.Model(mesh, ancf.Material(2.1e11, 0.3, 7850.0))
     e = model.e0 + 1e-4 * np.random.default_rng(1).standard_normal(model.n_dof)
     e_el = model.dofmap.gather(e)
-    model.element.response(model.tables, e_el, model.D, True)
-    t_fk = best_of(lambda: model.element.response(model.tables, e_el, model.D, True), repeat=5)
-    t_f = best_of(lambda: model.element.response(model.tables, e_el, model.D, False), repeat=5)
+    s = model.element_set
+    s.response(e_el, True)
+    t_fk = best_of(lambda: s.response(e_el, True), repeat=5)
+    t_f = best_of(lambda: s.response(e_el, False), repeat=5)
     out["kernel"] = {"elements": mesh.n_elements, "force_tangent_s": t_fk, "force_s": t_f,
                      "elements_per_s": mesh.n_elements / t_fk, "gflops": kernel_flops(mesh.n_elements) / t_fk / 1e9}
     out["kernel"]["fraction_of_peak"] = out["kernel"]["gflops"] / out["peak_gflops"]
     # naive baselines in the same run: the NumPy reference kernel and COO -> CSR assembly
-    _, t_np = timed(model.element.response_numpy, model.tables, e_el, model.D, True)
+    _, t_np = timed(s._response_numpy, e_el, True)
     out["kernel"]["numpy_force_tangent_s"] = t_np
-    _, K_el, _ = model.element.response(model.tables, e_el, model.D, True)
+    _, K_el, _ = s.response(e_el, True)
     import scipy.sparse as sp
     dofs = model.dofmap.dofs
     rows = np.repeat(dofs, 48, axis=1).ravel()

@@ -233,7 +233,9 @@ def test_time_dependent_load_work_closes_the_energy_balance():
     times = np.array([0.0, 0.05, 1.0])
     table = (times, np.array([load(t) for t in times]))
     tab = model.integrate(0.2, 1e-3, loads=table)
-    np.testing.assert_allclose(tab.e[-1], hist.e[-1], atol=1e-12)
+    # the two loads differ in round-off, which the Newton tolerance lets grow to ~1e-11 over the
+    # run (6.5e-12 at some step already before the element set; values ~1e-6)
+    np.testing.assert_allclose(tab.e[-1], hist.e[-1], atol=1e-10)
 
 
 def test_prescribed_support_motion_carries_a_stiff_plate_along():

@@ -95,18 +95,25 @@ def test_elastic_force_matches_differences_of_strain_energy(element):
 
 
 def test_strain_increment_is_the_strain_variation_along_a_direction(element):
-    """dE/de . phi from ``strain_increment`` (used for modal energies) equals the variation that
-    ``strain`` returns, for a deformed distorted element."""
+    """dE/de . phi from the strain treatment's ``increment`` (used for modal energies) equals
+    the variation that its ``strain`` returns, for a deformed distorted element; the element
+    set's ``strain_increment`` (with the change of condensed enhanced parameters) equals central
+    differences of the strain the element uses (``stresses``)."""
     model = one_element(element, True)
+    s = model.element_set
     e_el = model.dofmap.gather(random_deformation(model, 0.2, seed=8))
     phi = model.dofmap.gather(np.random.default_rng(9).standard_normal(model.n_dof))
-    _, dE, _ = model.element.strain(model.tables, e_el, model.element_data)
+    _, dE = s.variant.strain.strain(s.tables, s.data, e_el)
     ref = np.einsum("eqIkc,ekc->eqI", dE.reshape(dE.shape[:3] + (16, 3)), phi)
-    got = model.element.strain_increment(model.tables, e_el, phi, model.element_data)
+    got = s.variant.strain.increment(s.tables, s.data, e_el, phi[None])[0]
     assert np.abs(got - ref).max() < 1e-10 * np.abs(ref).max()
-    both = model.element.strain_increment(model.tables, e_el, np.stack([phi, 2 * phi]), model.element_data)
-    assert np.abs(both[0] - ref).max() < 1e-10 * np.abs(ref).max()
-    assert np.abs(both[1] - 2 * ref).max() < 2e-10 * np.abs(ref).max()
+    h = 1e-6
+    fd = (s.stresses(e_el + h * phi)[0] - s.stresses(e_el - h * phi)[0]) / (2 * h)
+    got = s.strain_increment(e_el, phi)
+    assert np.abs(got - fd).max() < 1e-7 * np.abs(fd).max()
+    both = s.strain_increment(e_el, np.stack([phi, 2 * phi]))
+    assert np.abs(both[0] - got).max() < 1e-12 * np.abs(got).max()
+    assert np.abs(both[1] - 2 * got).max() < 2e-12 * np.abs(got).max()
 
 
 def test_consistent_loads_carry_the_total_load():
@@ -139,18 +146,23 @@ def test_end_moment_tangent_matches_central_differences():
     np.testing.assert_allclose(f, fp, atol=1e-7 * np.abs(f).max())
 
 
-def test_compiled_kernel_equals_the_numpy_reference(element):
-    from ancf.kernels import HAVE_NUMBA
-    if not HAVE_NUMBA:
+def test_compiled_kernel_equals_the_numpy_reference(element, monkeypatch):
+    """Forces, tangent, energy, stresses and discrete-gradient forces of the compiled staged
+    kernel and of the NumPy integration stage, on a deformed distorted patch."""
+    from ancf import kernels
+    if not kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")
     model = ancf.Model(distorted_2x2(), ancf.Material(2e9, 0.3), element=element)
+    s = model.element_set
     e_el = model.dofmap.gather(random_deformation(model, 0.1, seed=8))
-    data = model.element_data
-    f1, K1, W1 = model.element.response(model.tables, e_el, model.D, True, data)
-    f2, K2, W2 = model.element.response_numpy(model.tables, e_el, model.D, True, data)
-    np.testing.assert_allclose(f1, f2, atol=1e-12 * np.abs(f2).max())
-    np.testing.assert_allclose(K1, K2, atol=1e-12 * np.abs(K2).max())
-    np.testing.assert_allclose(W1, W2, rtol=1e-12)
+    e2_el = model.dofmap.gather(random_deformation(model, 0.1, seed=9))
+    out = {}
+    for compiled in (True, False):
+        monkeypatch.setattr(kernels, "COMPILED", compiled)
+        assert s.kernel == ("compiled" if compiled else "numpy")
+        out[compiled] = s.response(e_el, True) + s.stresses(e_el) + (s.algorithmic_forces(e_el, e2_el),)
+    for a, b in zip(out[True], out[False]):
+        assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max()
 
 
 @pytest.mark.parametrize("compiled", [True, False])
@@ -184,16 +196,16 @@ def test_compiled_tables_equal_the_numpy_tables_on_a_curved_distorted_mesh(monke
     """Quadrature tables (shape functions with nodal scaling, d rbar/d xi, frame, dS/dX, F at e0,
     volume weights) from the compiled builder and from the NumPy code, on a distorted mesh
     bent into a shell z = 0.3 x^2 (gradients r_x tilted to match)."""
-    from ancf import basis
+    from ancf import basis, kernels
     if basis.build_tables is None:
         pytest.skip("numba not installed")
     mesh = distorted_2x2()
     x = mesh.e0[:, 0, 0].copy()
     mesh.e0[:, 0, 2] = 0.3 * x**2
     mesh.e0[:, 1, 2] = 0.6 * x
-    monkeypatch.setattr(basis, "COMPILED", True)
+    monkeypatch.setattr(kernels, "COMPILED", True)
     a = basis.Tables(mesh)
-    monkeypatch.setattr(basis, "COMPILED", False)
+    monkeypatch.setattr(kernels, "COMPILED", False)
     b = basis.Tables(mesh)
     assert np.ptp(a.R[..., 2, 2]) > 0.1  # the frame really turns over the shell
     for name in ("S", "dS", "J0", "R", "B", "R0", "dV"):

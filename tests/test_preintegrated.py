@@ -11,7 +11,7 @@ from ancf.kernels.preintegrated import PreIntegratedSVK
 def test_preintegrated_forces_tangent_and_energy_equal_the_gauss_kernel(element):
     model = ancf.Model(ancf.rectangle(1.0, 0.5, 3, 2, 0.02), ancf.Material(2.1e11, 0.3, 7850.0), element=element)
     e_el = model.dofmap.gather(model.e0 + 0.05 * np.random.default_rng(3).standard_normal(model.n_dof))
-    f0, K0, W0 = model.element.response(model.tables, e_el, model.D, True)
+    f0, K0, W0 = model.element_set.response(e_el, True)
     f1, K1, W1 = PreIntegratedSVK(model.tables, model.D).response(e_el, True, chunk=4)
     assert np.abs(f1 - f0).max() < 1e-12 * np.abs(f0).max()
     assert np.abs(K1 - K0).max() < 1e-12 * np.abs(K0).max()
@@ -33,7 +33,7 @@ def test_preintegrated_form_is_exact_for_rigid_motion_far_from_the_origin():
     e.reshape(-1, 4, 3)[:, 0] += [100.0, -40.0, 70.0]
     pre = PreIntegratedSVK(model.tables, model.D)
     f, K, W = pre.response(model.dofmap.gather(e), True)
-    f_ref, K_ref, _ = model.element.response(model.tables, model.dofmap.gather(e), model.D, True)
+    f_ref, K_ref, _ = model.element_set.response(model.dofmap.gather(e), True)
     scale = np.abs(model.elastic_forces(model.e0 + 1e-3 * np.random.default_rng(6).standard_normal(model.n_dof))).max()
     assert np.abs(f).max() < 1e-9 * scale
     assert np.abs(W).max() < 1e-12 * scale

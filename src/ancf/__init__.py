@@ -11,17 +11,17 @@ Build a mesh, pick an element and a material, constrain, load, solve:
 >>> bool(result.displacement(mesh.nearest_node((1.0, 0.0, 0.0)))[2] < 0)
 True
 """
-from .elements import ElementVariant, element_names, get_element
+from .elements import ElementSet, ElementVariant, element_names, get_element
 from .errors import (AncfError, ConstraintError, ConvergenceError, InputError, LoadError, MaterialError,
                      MeshError, SolverError)
-from .materials import Material
+from .materials import Material, Regions
 from .mesh import Mesh, cylindrical_panel, quad_mesh, rectangle
 from .model import Model
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "AncfError", "ConstraintError", "ConvergenceError", "ElementVariant", "InputError", "LoadError", "Material",
-    "MaterialError", "Mesh", "MeshError", "Model", "SolverError", "cylindrical_panel",
+    "AncfError", "ConstraintError", "ConvergenceError", "ElementSet", "ElementVariant", "InputError", "LoadError",
+    "Material", "MaterialError", "Mesh", "MeshError", "Model", "Regions", "SolverError", "cylindrical_panel",
     "element_names", "get_element", "quad_mesh", "rectangle",
 ]

@@ -11,12 +11,12 @@ from .errors import MeshError
 from .quadrature import tensor_rule
 from .shape import shape_functions
 
+from . import kernels
+
 try:
     from .kernels.tables_numba import build_tables
 except ImportError:  # pragma: no cover - depends on the installation
     build_tables = None
-#: build the tables with the compiled kernel when numba is there (False: the NumPy code)
-COMPILED = True
 
 
 #: elements per chunk while building tables: temporaries stay in cache instead of touching
@@ -101,7 +101,7 @@ class Tables:
             self.weights = np.ones(len(self.points)) if weights is None else np.asarray(weights, float)
         e0 = mesh.e0.reshape(-1, 12)[mesh.elements].reshape(mesh.n_elements, 16, 3)
         self.e0_el = e0
-        compiled = build_tables is not None and COMPILED
+        compiled = build_tables is not None and kernels.compiled()
         if compiled:  # every table in one pass; degenerate points give inf/nan, caught below
             det = self._build_compiled(mesh)
         else:

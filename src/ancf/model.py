@@ -4,35 +4,34 @@ import scipy.sparse as sp
 
 from . import loads as _loads
 from .assembly import BLOCK, DofMap, element_blocks
-from .basis import Tables
 from .constraints import NAMES, coordinate_offsets, node_dofs
-from .elements import get_element
-from .errors import ConstraintError, LoadError
-from .materials import Material
+from .elements import ElementSet, get_element
+from .errors import ConstraintError, InputError, LoadError
+from .materials import MaterialMap
 
 
 class Model:
     """A plate model ready to solve.
 
-    ``mesh``: :class:`ancf.mesh.Mesh`; ``material``: :class:`ancf.Material`; ``element``:
-    the name of a registered variant ("P48", "P48ps", ...). ``order`` is the Gauss rule
-    (n_xi, n_eta, n_zeta) for the elastic forces and the tangent, ``mass_order`` the one for
-    the mass matrix and body loads (default: the same 4 x 4 x 2, exact for a flat rectangle).
+    ``mesh``: :class:`ancf.mesh.Mesh`; ``material``: a law (``ancf.Material``, ...), one law per
+    element, or ``ancf.Regions``; ``element``: the name of a registered variant ("P48",
+    "P48ps", ...). ``order`` is the Gauss rule (n_xi, n_eta, n_zeta) for the elastic forces and
+    the tangent (n_zeta inside each ply of a laminate), ``mass_order`` the one for the mass
+    matrix and body loads (default: the same 4 x 4 x 2, exact for a flat rectangle).
     """
 
     def __init__(self, mesh, material, element="P48", order=(4, 4, 2), mass_order=None):
-        if not isinstance(material, Material):
-            raise TypeError("material: expected an ancf.Material")
         self.mesh = mesh
-        self.material = material
+        self.materials = MaterialMap.of(material, mesh)
         self.element = get_element(element)
         self.order = tuple(order)
         self.mass_order = self.order if mass_order is None else tuple(mass_order)
-        self._tables = self._mass_tables = self._element_data = None  # built when first needed
+        self._set = self._mass_set = None  # built when first needed
         self.dofmap = DofMap(mesh)
-        self.D = self.element.constitutive(material)
-        if mesh.n_elements <= BLOCK:  # small models: build the tables now (checks the geometry)
-            self._tables = Tables(mesh, self.order)
+        for law in self.materials.laws:
+            self.element.law(law)  # a law the variant cannot use fails here, before any solve
+        if mesh.n_elements <= BLOCK:  # small models: bind the elements now (checks geometry, plies)
+            self._set = ElementSet(self.element, mesh, self.materials, self.order)
         self.e0 = mesh.e0.reshape(-1).copy()
         self._fixed = {}  # global index -> prescribed value
         self._F_const = np.zeros(mesh.n_dof)
@@ -41,39 +40,69 @@ class Model:
         self._load_log = []
         self._M = None
 
-    # -- quadrature tables (large: built on first use; the PETSc back end builds only its share)
+    # -- the bound elements (large: built on first use; the PETSc back end binds only its share)
+    @property
+    def material(self):
+        """The material law of every element, or the :class:`ancf.materials.MaterialMap` when
+        elements differ (its ``rho`` is the smallest density used)."""
+        return self.materials.laws[self.materials.index[0]] if self.materials.uniform else self.materials
+
+    @property
+    def element_set(self):
+        """:class:`ancf.elements.ElementSet` of every element with the force/tangent rule."""
+        if self._set is None:
+            self._set = ElementSet(self.element, self.mesh, self.materials, self.order)
+        return self._set
+
+    @property
+    def mass_set(self):
+        """The element set of the mass/body-load rule (the same object when the rules agree)."""
+        if self.mass_order == self.order:
+            return self.element_set
+        if self._mass_set is None:
+            self._mass_set = ElementSet(self.element, self.mesh, self.materials, self.mass_order)
+        return self._mass_set
+
+    def element_set_of(self, idx, mass=False):
+        """A new element set of the elements ``idx`` (force rule, or the mass rule)."""
+        idx = np.asarray(idx)
+        return ElementSet(self.element, self.mesh.subset(idx), self.materials.subset(idx),
+                          self.mass_order if mass else self.order)
+
     @property
     def tables(self):
         """:class:`ancf.basis.Tables` of the force/tangent rule for every element."""
-        if self._tables is None:
-            self._tables = Tables(self.mesh, self.order)
-        return self._tables
+        return self.element_set.tables
 
     @property
     def mass_tables(self):
         """Tables of the mass/body-load rule (the same object when the rules agree)."""
-        if self.mass_order == self.order:
-            return self.tables
-        if self._mass_tables is None:
-            self._mass_tables = Tables(self.mesh, self.mass_order)
-        return self._mass_tables
+        return self.mass_set.tables
 
     @property
-    def element_data(self):
-        """The variant's state-independent data (tying points, ...), or None."""
-        if self._element_data is None:
-            self._element_data = (self.element.prepare(self.mesh, self.tables),)
-        return self._element_data[0]
+    def D(self):
+        """The 6 x 6 Voigt matrix of a model whose every point has the same linear law (S = D E,
+        local frame) [Pa]; else an InputError (see ``element_set.laws``)."""
+        D = self.element_set.laws.single
+        if D is None:
+            raise InputError("model.D: the law differs between points (several materials, plies or a nonlinear "
+                             "law); use model.element_set.laws.reference_stiffness()")
+        return D
 
-    def mass_table_blocks(self):
-        """(element indices, Tables) of the mass/body-load rule in blocks of <= BLOCK elements;
-        the whole model's tables when they exist already (so large models never hold them all)."""
-        built = self._tables if self.mass_order == self.order else self._mass_tables
+    def mass_set_blocks(self):
+        """(element indices, ElementSet) of the mass/body-load rule in blocks of <= BLOCK elements;
+        the whole model's set when it exists already (so large models never hold them all)."""
+        built = self._set if self.mass_order == self.order else self._mass_set
         if built is not None or self.mesh.n_elements <= BLOCK:
-            yield np.arange(self.mesh.n_elements), self.mass_tables
+            yield np.arange(self.mesh.n_elements), self.mass_set
             return
         for idx in element_blocks(np.arange(self.mesh.n_elements)):
-            yield idx, Tables(self.mesh.subset(idx), self.mass_order)
+            yield idx, self.element_set_of(idx, mass=True)
+
+    def mass_table_blocks(self):
+        """(element indices, Tables) of the mass/body-load rule in blocks of <= BLOCK elements."""
+        for idx, s in self.mass_set_blocks():
+            yield idx, s.tables
 
     # -- description ---------------------------------------------------------------
     @property
@@ -82,7 +111,7 @@ class Model:
 
     def __repr__(self):
         return (f"Model({self.element.name}, {self.mesh.n_elements} elements, {self.n_dof} coordinates "
-                f"({len(self._fixed)} fixed), {self.material}, loads: {', '.join(self._load_log) or 'none'})")
+                f"({len(self._fixed)} fixed), {self.material!r}, loads: {', '.join(self._load_log) or 'none'})")
 
     @staticmethod
     def coordinate_names():
@@ -135,8 +164,14 @@ class Model:
         return self
 
     def add_gravity(self, g=(0.0, 0.0, -9.81)):
-        """Gravity: body force rho g [N/m^3], g in m/s^2."""
-        Fg = _loads.body_force(self, self.material.rho * np.asarray(g, dtype=float))
+        """Gravity: body force rho g [N/m^3] with the density of every point (plies, regions), g
+        in m/s^2: F = int rho S^T g dV."""
+        g = _loads._vector3("gravity g", g)
+        Fg = np.zeros(self.n_dof)
+        for idx, s in self.mass_set_blocks():
+            t = s.tables
+            f = np.einsum("eqk,eq,c->ekc", t.S, t.dV * s.laws.rho, g)
+            Fg += np.bincount(self.dofmap.dofs[idx].ravel(), weights=f.ravel(), minlength=self.n_dof)
         self._F_const += Fg
         self.gravity_force += Fg
         self._load_log.append("gravity")
@@ -209,24 +244,23 @@ class Model:
     def internal(self, e=None, tangent=True):
         """Elastic forces F_e(e) [N], tangent K_t = dF_e/de (CSR) [N/m] and strain energy [J]."""
         e = self._check_e(e)
-        f, K, W = self.element.response(self.tables, self.dofmap.gather(e), self.D, tangent,
-                                        self.element_data)
+        f, K, W = self.element_set.response(self.dofmap.gather(e), tangent)
         F = self.dofmap.scatter_vector(f)
         return F, (self.dofmap.scatter_matrix(K) if tangent else None), float(W.sum())
 
     def algorithmic_forces(self, e_a, e_b):
         """Discrete gradient of the strain energy between e_a and e_b:
-        F = int (dE/de at the midpoint)^T S((E_a + E_b)/2) dV, so that
-        F . (e_b - e_a) = W(e_b) - W(e_a) exactly for strains quadratic in e (Green strain and
-        interpolations of it) and the St. Venant-Kirchhoff law (energy-momentum time stepping). [N]"""
-        f = self.element.algorithmic_forces(self.tables, self.dofmap.gather(e_a), self.dofmap.gather(e_b),
-                                            self.D, self.element_data)
+        F = int (dE/de at the midpoint)^T S_d dV with S_d . (E_b - E_a) = psi(E_b) - psi(E_a) at
+        every point, so that F . (e_b - e_a) = W(e_b) - W(e_a) for strains quadratic in e (Green
+        strain and interpolations of it) and any law; with condensed enhanced strains exactly for
+        linear laws (energy-momentum time stepping; docs/materials.md). [N]"""
+        f = self.element_set.algorithmic_forces(self.dofmap.gather(e_a), self.dofmap.gather(e_b))
         return self.dofmap.scatter_vector(f)
 
     def viscous_forces(self, e, v, eta):
-        """Kelvin-Voigt material damping S_v = eta D dE/dt: int dE^T S_v dV. [N]"""
-        f = self.element.viscous_forces(self.tables, self.dofmap.gather(e), self.dofmap.gather(v), self.D,
-                                        self.element_data)
+        """Kelvin-Voigt material damping S_v = eta D_0 dE/dt (D_0 the reference stiffness of each
+        point): int dE^T S_v dV. [N]"""
+        f = self.element_set.viscous_forces(self.dofmap.gather(e), self.dofmap.gather(v))
         return eta * self.dofmap.scatter_vector(f)
 
     def elastic_forces(self, e=None):
@@ -238,25 +272,19 @@ class Model:
         return self.internal(e, tangent=True)[1]
 
     def strain_energy(self, e=None):
-        """W_int = int 1/2 S : E dV. [J]"""
+        """W_int = int psi(E) dV. [J]"""
         return self.internal(e, tangent=False)[2]
-
-    def element_mass(self, t):
-        """Element mass matrices int rho S_m^T S_m dV (Eq. 17) from mass-rule tables ``t``,
-        (e, 16, 16), acting as M16 (x) I_3 on the coordinates. [kg]"""
-        return self.material.rho * np.einsum("eqk,eq,eqm->ekm", t.S, t.dV, t.S)
 
     def mass_matrix(self):
         """Constant consistent mass matrix M = int rho S_m^T S_m dV (Eq. 17), CSR. [kg]"""
         if self._M is None:
-            t = self.mass_tables
-            self._M = self.dofmap.block_matrix(self.element_mass(t))
+            self._M = self.dofmap.block_matrix(self.mass_set.mass())
         return self._M
 
     def strains_and_stresses(self, e=None):
         """Green strain E and 2nd Piola-Kirchhoff stress S at the quadrature points. (e, q, 6)"""
         e = self._check_e(e)
-        return self.element.stresses(self.tables, self.dofmap.gather(e), self.D, self.element_data)
+        return self.element_set.stresses(self.dofmap.gather(e))
 
     # -- solvers -------------------------------------------------------------------
     def solve_static(self, steps=1, linear=False, **options):

@@ -20,7 +20,6 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
                       "(Debian: apt-get install python3-petsc4py python3-mpi4py)") from exc
 
 from .assembly import DofMap, element_blocks, node_pairs
-from .basis import Tables
 from .constraints import Reduction
 from .errors import SolverError
 
@@ -36,7 +35,7 @@ def size():
 class DistributedSystem:
     """The free-coordinate system of a model, assembled in parallel by element partition.
 
-    Each rank holds the quadrature tables of its own elements only, in blocks of
+    Each rank binds its own elements only (tables, variant data, materials), in blocks of
     ``ancf.assembly.BLOCK`` (kept when the rank has at most ``keep_tables`` elements, else rebuilt
     block by block at every assembly, so memory stays bounded for millions of coordinates), and
     the matrix rows of a contiguous share of the free coordinates, preallocated exactly."""
@@ -92,19 +91,18 @@ class DistributedSystem:
             vecs.append(v)
         self.A.setNearNullSpace(PETSc.NullSpace().create(vectors=vecs, comm=PETSc.COMM_WORLD))
 
-    def block_tables(self):
-        """(block number, element indices, Tables, variant data) of this rank's elements."""
+    def block_sets(self):
+        """(block number, element indices, ElementSet) of this rank's elements: each rank binds
+        its own elements (tables, variant data and the material at every point)."""
         model = self.model
         for i, idx in enumerate(self.blocks):
             if self._tables is not None and i in self._tables:
-                t, data = self._tables[i]
+                s = self._tables[i]
             else:
-                sub = model.mesh.subset(idx)
-                t = Tables(sub, model.order)
-                data = model.element.prepare(sub, t)
+                s = model.element_set_of(idx)
                 if self._tables is not None:
-                    self._tables[i] = (t, data)
-            yield i, idx, t, data
+                    self._tables[i] = s
+            yield i, idx, s
 
     def add_block(self, A, i, idx, K_el=None, K16=None):
         """Add block i's element matrices (e, 48, 48), or K16 (e, 16, 16) acting as K16 (x) I_3:
@@ -131,9 +129,9 @@ class DistributedSystem:
         A = self.A
         A.zeroEntries()
         F_local = np.zeros(model.n_dof)
-        for i, idx, t, data in self.block_tables():
+        for i, idx, s in self.block_sets():
             dofs = model.dofmap.dofs[idx]
-            f, K, _ = model.element.response(t, e[dofs].reshape(-1, 16, 3), model.D, True, data)
+            f, K, _ = s.response(e[dofs].reshape(-1, 16, 3), True)
             self.add_block(A, i, idx, K)
             F_local += np.bincount(dofs.ravel(), weights=f.ravel(), minlength=model.n_dof)
             del K
@@ -204,10 +202,10 @@ def _assemble_mass(dist):
     model = dist.model
     M = dist.A.duplicate()
     M.zeroEntries()
-    for i, idx, t, _ in dist.block_tables():
+    for i, idx, s in dist.block_sets():
         if model.mass_order != model.order:  # the mass rule differs from the force rule
-            t = Tables(model.mesh.subset(idx), model.mass_order)
-        dist.add_block(M, i, idx, K16=model.element_mass(t))
+            s = model.element_set_of(idx, mass=True)
+        dist.add_block(M, i, idx, K16=s.mass())
     M.assemblyBegin()
     M.assemblyEnd()
     return M

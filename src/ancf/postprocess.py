@@ -8,22 +8,36 @@ THICKNESS = [2]
 
 
 def linearised_strains(model, phi, e=None):
-    """Strain increments dE/de . phi at the quadrature points. Shape: (e, q, 6), or
-    (m, e, q, 6) for several shapes phi (n_dof, m)."""
+    """Strain increments dE/de . phi at the quadrature points (with the change of condensed
+    enhanced parameters). Shape: (e, q, 6), or (m, e, q, 6) for several shapes phi (n_dof, m)."""
     e_el = model.dofmap.gather(model.e0 if e is None else e)
     phi = np.asarray(phi)
     if phi.ndim == 1:
         phis = model.dofmap.gather(phi)
     else:
         phis = np.stack([model.dofmap.gather(p) for p in phi.T])
-    return model.element.strain_increment(model.tables, e_el, phis, model.element_data)
+    return model.element_set.strain_increment(e_el, phis)
+
+
+def _quadratic(d, D, idx=None):
+    """1/2 d^T D d at every point, D (6, 6) or per point (e, q, 6, 6), over Voigt indices idx."""
+    if idx is not None:
+        d = d[..., idx]
+        D = D[..., idx, :][..., idx]
+    Dd = d @ D if D.ndim == 2 else np.einsum("eqIJ,...eqJ->...eqI", D, d)
+    return 0.5 * (Dd * d).sum(axis=-1)
+
+
+def _stiffness(model):
+    D = model.element_set.laws.single
+    return D if D is not None else model.element_set.laws.reference_stiffness()
 
 
 def modal_strain_energy(model, phi, e=None):
-    """Strain energy 1/2 int dE^T D dE dV of the linearised strains of phi (or of each column
-    of phi). [J]"""
+    """Strain energy 1/2 int dE^T D_0 dE dV of the linearised strains of phi (or of each column
+    of phi), D_0 the reference stiffness of each point. [J]"""
     d = linearised_strains(model, phi, e)
-    return 0.5 * (((d @ model.D) * d).sum(axis=-1) * model.tables.dV).sum(axis=(-1, -2))
+    return (_quadratic(d, _stiffness(model)) * model.tables.dV).sum(axis=(-1, -2))
 
 
 def energy_split(model, phi, e=None):
@@ -36,7 +50,7 @@ def energy_split(model, phi, e=None):
     t = model.tables
     d = linearised_strains(model, phi, e)
     ne = d.shape[0]
-    D = model.D
+    D = _stiffness(model)
     dV = t.dV
     # thickness mean of in-plane strains at each in-plane point: group q by (xi, eta)
     key = np.round(t.points[:, :2], 12)
@@ -56,9 +70,7 @@ def energy_split(model, phi, e=None):
     normal_bending = bending - twist
 
     def energy(x, idx=None):
-        Dg = D if idx is None else D[np.ix_(idx, idx)]
-        xs = x if idx is None else x[..., idx]
-        return 0.5 * np.einsum("eqI,IJ,eqJ,eq->", xs, Dg, xs, dV)
+        return (_quadratic(x, D, idx) * dV).sum()
 
     return {
         "membrane": energy(membrane, IN_PLANE),
@@ -105,22 +117,19 @@ def evaluate(model, e, element, xi, eta, zeta=0.0):
 
     Returns a dict of arrays of shape (n, 3), (n, 3), (n, 6), (n, 6), (n,) for von Mises.
     """
-    from .basis import Tables
-    from .mesh import Mesh
     xi, eta, zeta = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, dtype=float)) for a in (xi, eta, zeta)))
     element = int(element)
     if not 0 <= element < model.mesh.n_elements:
         raise ValueError(f"element {element}: does not exist (0..{model.mesh.n_elements - 1})")
-    mesh = model.mesh
-    sub = Mesh(mesh.nodes, mesh.elements[element:element + 1], mesh.thickness, mesh.e0, mesh.J[element:element + 1])
     pts = np.column_stack([xi.ravel(), eta.ravel(), zeta.ravel()])
-    t = Tables(sub, points=pts)
+    s = model.element_set_of([element]).at_points(pts)
+    t = s.tables
     dofs = model.dofmap.dofs[element]
     e_el = np.asarray(e)[dofs].reshape(1, 16, 3)
     e0_el = model.e0[dofs].reshape(1, 16, 3)
     r = np.einsum("eqk,ekc->qc", t.S, e_el)
     r0 = np.einsum("eqk,ekc->qc", t.S, e0_el)
-    E, S = model.element.stresses(t, e_el, model.D, model.element.prepare(sub, t))
+    E, S = s.stresses(e_el)
     return {"position": r, "displacement": r - r0, "strain": E[0], "stress": S[0], "von_mises": von_mises(S[0])}
 
 

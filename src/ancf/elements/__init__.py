@@ -1,5 +1,8 @@
-"""Registry of element variants; importing this package registers every built-in variant."""
+"""Element variants (found by a scan of this package and the ``ancf.elements`` entry points) and
+the bound element set that evaluates them; see :mod:`ancf.elements.base`."""
 from .base import ElementVariant, element_names, get_element
-from . import assumed, p48, p48ps  # noqa: F401  (registration by import)
+from .bound import ElementSet
+from .strains import GreenStrain, StrainPart, StrainTreatment
 
-__all__ = ["ElementVariant", "element_names", "get_element"]
+__all__ = ["ElementSet", "ElementVariant", "GreenStrain", "StrainPart", "StrainTreatment", "element_names",
+           "get_element"]

@@ -9,17 +9,20 @@ frame at each quadrature point, as MITC elements do. It is free of shear locking
 of a thin plate does not depend on H/L) and has no spurious zero-energy modes.
 
 ``P48ans-eas``: P48ans plus an enhanced thickness strain E_zz + zeta (a1 + a2 xi + a3 eta +
-a4 xi eta) whose four internal parameters are condensed exactly per element (Buechter, Ramm &
-Roehl 1994): with St. Venant-Kirchhoff the energy is quadratic in them, so they are eliminated
-in closed form for every configuration and the element stays a pure function F_e(e). The
-linear-in-thickness E_zz removes Poisson thickness locking while keeping full 3D elasticity.
+a4 xi eta) whose four internal parameters are condensed per element (Buechter, Ramm & Roehl
+1994) by the integration stage: in one step for a linear law, by a local Newton iteration for
+the others, so the element stays a pure function F_e(e). The linear-in-thickness E_zz removes
+Poisson thickness locking while keeping full 3D elasticity.
+
+Both are strain treatments (:mod:`ancf.elements.strains`): P48ans = Green strain + assumed
+shear, P48ans-eas = P48ans + enhanced thickness strain; any material law combines with them.
 """
 import numpy as np
 
 from .. import kinematics as kin
 from ..basis import Tables, det3, inv3
-from ..materials import svk_3d
-from .base import ElementVariant, green_strain_increments
+from .base import ElementVariant
+from .strains import NO_STAGE, GreenStrain, StrainPart, StrainTreatment
 
 _TIE_ALONG = (-1.0, 0.0, 1.0)  # nodes and edge midpoint along the edge direction
 _TIE_ACROSS = (-1.0, 1.0)  # the two edges
@@ -81,76 +84,40 @@ def _shear_cov(dS, J0, u_el):
     return val, var
 
 
-class P48ans(ElementVariant):
-    name = "P48ans"
-    description = "P48 with assumed covariant transverse shear (edge tying at nodes and midpoints)"
+def _coefficients(T):
+    """Voigt coefficients c[a] (e, q, 6) of the covariant shear E_a-zeta in the local strain:
+    E_loc = T^T E_cov T, so a change delta of E_a-zeta adds c[a] delta (Voigt)."""
+    c = np.empty((2,) + T.shape[:2] + (6,))
+    for a in (0, 1):
+        for I, (i, j) in enumerate(kin.VOIGT):
+            v = T[:, :, a, i] * T[:, :, 2, j] + T[:, :, 2, i] * T[:, :, a, j]
+            c[a, :, :, I] = v if i == j else 2.0 * v
+    return c
 
-    def constitutive(self, material):
-        return svk_3d(material)
+
+class AssumedShear(StrainPart):
+    """Replaces the covariant transverse shears of the strain formed so far by the tied field:
+    E += c[a] (sum_t N[a, q, t] E_a-zeta(tying point t) - E_a-zeta(q)), a = xi, eta."""
 
     def prepare(self, mesh, tables):
         data = _TyingData(mesh, tables)
-        data.c = np.ascontiguousarray(np.moveaxis(self._coefficients(data.T), 0, 1))  # (e, 2, q, 6)
+        data.c = np.ascontiguousarray(np.moveaxis(_coefficients(data.T), 0, 1))  # (e, 2, q, 6)
         return data
 
-    _eas = False
-
-    def _G(self, tables):
-        return np.zeros((len(tables.points), 1))
-
-    def kernel_name(self, tables=None, D=None):
-        from ..kernels import assumed_response
-        return "numba" if assumed_response is not None else "numpy"
-
-    def response(self, tables, e_el, D, tangent=True, data=None):
-        """The fused compiled kernel when numba is installed, else the NumPy path."""
-        from ..kernels import assumed_response
-        if assumed_response is not None and data is not None and hasattr(data, "c"):
-            return assumed_response(tables, data, data.c, e_el, D, self._G(tables), self._eas, tangent)
-        return self.response_numpy(tables, e_el, D, tangent, data)
-
-    @staticmethod
-    def _coefficients(T):
-        """Voigt coefficients c[a] (e, q, 6) of the covariant shear E_a-zeta in the local strain:
-        E_loc = T^T E_cov T, so a change delta of E_a-zeta adds c[a] delta (Voigt)."""
-        c = np.empty((2,) + T.shape[:2] + (6,))
-        for a in (0, 1):
-            for I, (i, j) in enumerate(kin.VOIGT):
-                v = T[:, :, a, i] * T[:, :, 2, j] + T[:, :, 2, i] * T[:, :, a, j]
-                c[a, :, :, I] = v if i == j else 2.0 * v
-        return c
-
-    def strain(self, tables, e_el, data=None):
-        """Green strain of P48 plus c[a] (assumed - actual covariant shear E_a-zeta): only the
-        transverse shears change; the rest is the P48 strain."""
-        d = data
-        u = e_el - tables.e0_el
-        H = kin.deformation_gradient(tables.B, u)
-        F = tables.R0 + H
-        E = kin.green_strain_from_displacement(tables.R0, H)
-        dE = kin.green_strain_variation(tables.B, F)
+    def strain(self, tables, d, u, E, dE):
         vq, dq = _shear_cov(tables.dS, tables.J0, u)
         vt, dt = _shear_cov(d.tables.dS, d.tables.J0, u)
-        c = self._coefficients(d.T)
         for a in (0, 1):
-            N = d.N[a]
-            delta = np.einsum("qt,et->eq", N, vt[..., a]) - vq[..., a]
-            ddelta = np.einsum("qt,etkc->eqkc", N, dt[:, :, a]) - dq[:, :, a]
-            E += c[a] * delta[..., None]
-            dE += c[a][..., None, None] * ddelta[:, :, None]
-        return E, dE, F
+            c = d.c[:, a]
+            delta = np.einsum("qt,et->eq", d.N[a], vt[..., a]) - vq[..., a]
+            ddelta = np.einsum("qt,etkc->eqkc", d.N[a], dt[:, :, a]) - dq[:, :, a]
+            E += c * delta[..., None]  # the treatment owns E and dE: parts correct them in place
+            dE += c[..., None, None] * ddelta[:, :, None]
+        return E, dE
 
-    def strain_increment(self, tables, e_el, phi_el, data=None):
-        """Linearised strain along phi (see the base class), directly: the P48 part sym(F^T dF)
-        plus c[a] (N d(assumed) - d(actual)) of the covariant shears, where
+    def increment(self, tables, d, u, phis, out):
+        """c[a] (N d(assumed) - d(actual)) of the covariant shears along every phi, where
         d E_a-zeta = (dg_a . g_zeta + g_a . dg_zeta) / 2, without the full variation dE/de."""
-        phi_el = np.asarray(phi_el)
-        many = phi_el.ndim == 4
-        phis = phi_el if many else phi_el[None]
-        d = data
-        out = green_strain_increments(tables, e_el, phis)
-        u = e_el - tables.e0_el
-        c = self._coefficients(d.T)
         frames = [(t.dS, t.J0 + kin.deformation_gradient(t.dS, u)) for t in (tables, d.tables)]
         for p, phi in enumerate(phis):
             dv = []  # d E_a-zeta at the quadrature and at the tying points, (e, points, 2)
@@ -160,16 +127,14 @@ class P48ans(ElementVariant):
                                            + np.einsum("epc,epc->ep", g[..., a], dg[..., 2])) for a in (0, 1)], -1))
             for a in (0, 1):
                 delta = np.einsum("qt,et->eq", d.N[a], dv[1][..., a]) - dv[0][..., a]
-                out[p] += c[a] * delta[..., None]
-        return out if many else out[0]
+                out[p] += d.c[:, a] * delta[..., None]
+        return out
 
-    def geometric(self, tables, e_el, aux, S_w, data=None):
-        d = data
-        K = kin.green_geometric(tables.B, S_w)
-        c = self._coefficients(d.T)
+    def geometric(self, tables, d, u, S_w):
+        K = np.zeros((len(S_w), 16, 16))
         dS, dSt = tables.dS, d.tables.dS
         for a in (0, 1):
-            s_a = np.einsum("eqI,eqI->eq", S_w, c[a])  # stress conjugate to E_a-zeta (weighted)
+            s_a = np.einsum("eqI,eqI->eq", S_w, d.c[:, a])  # stress conjugate to E_a-zeta (weighted)
             Wt = np.einsum("qt,eq->et", d.N[a], s_a)
             K += 0.5 * (np.einsum("et,etk,etm->ekm", Wt, dSt[..., a], dSt[..., 2])
                         + np.einsum("et,etk,etm->ekm", Wt, dSt[..., 2], dSt[..., a]))
@@ -177,47 +142,39 @@ class P48ans(ElementVariant):
                         + np.einsum("eq,eqk,eqm->ekm", s_a, dS[..., 2], dS[..., a]))
         return K
 
+    @staticmethod
+    def compiled(tables, d):
+        from ..kernels.assumed_numba import AssumedShearStage
+        tt = d.tables
+        return AssumedShearStage(np.ascontiguousarray(tables.dS), np.ascontiguousarray(tables.J0),
+                                 np.ascontiguousarray(tt.dS), np.ascontiguousarray(tt.J0),
+                                 np.ascontiguousarray(d.N), d.c)
 
-class P48ansEAS(P48ans):
+
+class EnhancedThickness(StrainPart):
+    """Enhanced thickness strain E_zz + zeta (a1 + a2 xi + a3 eta + a4 xi eta): four modes with
+    zero mean through the thickness (the patch tests still pass), condensed per element."""
+
+    def enhanced_modes(self, points):
+        p = np.asarray(points, dtype=float)
+        G = np.zeros((len(p), 6, 4))
+        G[:, 2] = p[:, 2, None] * np.stack([np.ones(len(p)), p[:, 0], p[:, 1], p[:, 0] * p[:, 1]], axis=1)
+        return G
+
+    @staticmethod
+    def compiled(tables, data):
+        return NO_STAGE
+
+
+class P48ans(ElementVariant):
+    name = "P48ans"
+    description = "P48 with assumed covariant transverse shear (edge tying at nodes and midpoints)"
+    strain = StrainTreatment(GreenStrain(), AssumedShear())
+    kernel = "compiled"
+
+
+class P48ansEAS(ElementVariant):
     name = "P48ans-eas"
     description = "P48ans + enhanced linear-in-thickness E_zz (4 condensed parameters): no shear or thickness locking"
-
-    _eas = True
-
-    def _G(self, tables):
-        p = tables.points
-        return p[:, 2, None] * np.stack([np.ones(len(p)), p[:, 0], p[:, 1], p[:, 0] * p[:, 1]], axis=1)  # (q, 4)
-
-    def _condensed(self, tables, e_el, D, data):
-        E, dE, aux = self.strain(tables, e_el, data)
-        G = self._G(tables)  # enhanced E_zz = E_zz + G alpha
-        dV = tables.dV
-        Dzz = D[2, 2]
-        Kaa = Dzz * np.einsum("qa,qb,eq->eab", G, G, dV)
-        DE = E @ D  # (e, q, 6)
-        fa = np.einsum("qa,eq,eq->ea", G, DE[..., 2], dV)
-        alpha = -np.linalg.solve(Kaa, fa[..., None])[..., 0]
-        Eenh = E.copy()
-        Eenh[..., 2] += np.einsum("qa,ea->eq", G, alpha)
-        return E, dE, aux, G, Kaa, Eenh
-
-    def response_numpy(self, tables, e_el, D, tangent=True, data=None):
-        E, dE, aux, G, Kaa, Eenh = self._condensed(tables, e_el, D, data)
-        # forces and tangent with the enhanced stress D (E + G alpha); dE/de is unchanged
-        f, K, W = self.integrate(tables, e_el, Eenh, dE, aux, D, tangent, data)
-        if tangent:
-            # static condensation of the enhanced parameters: K - K_ea K_aa^-1 K_ae
-            ne, nq = E.shape[:2]
-            DdE = np.einsum("eqIm,I->eqm", dE.reshape(ne, nq, 6, 48), D[:, 2])
-            Kea = np.einsum("eqm,qa,eq->ema", DdE, G, tables.dV)
-            K -= Kea @ np.linalg.solve(Kaa, np.swapaxes(Kea, 1, 2))
-        return f, K, W
-
-    def stresses(self, tables, e_el, D, data=None):
-        _, _, _, _, _, Eenh = self._condensed(tables, e_el, D, data)
-        return Eenh, Eenh @ D
-
-    def algorithmic_forces(self, tables, ea_el, eb_el, D, data=None):
-        # midpoint force (energy-consistent only to second order for the condensed element)
-        e_mid = 0.5 * (ea_el + eb_el)
-        return self.response(tables, e_mid, D, tangent=False, data=data)[0]
+    strain = P48ans.strain + EnhancedThickness()
+    kernel = "compiled"

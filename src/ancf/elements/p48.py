@@ -1,12 +1,11 @@
-"""ANCF-P48: the original fully-parameterized plate element (Mikkola & Shabana 2003) with
-3D St. Venant-Kirchhoff elasticity and the Green strain (Eq. 12-13, 20-21)."""
-from ..materials import svk_3d
+"""ANCF-P48: the original fully-parameterized plate element (Mikkola & Shabana 2003): the Green
+strain at the quadrature points (Eq. 12-13, 20-21) with the full 3D material law."""
 from .base import ElementVariant
+from .strains import GreenStrain, StrainTreatment
 
 
 class P48(ElementVariant):
     name = "P48"
-    description = "3D St. Venant-Kirchhoff, Green strain at the quadrature points"
-
-    def constitutive(self, material):
-        return svk_3d(material)
+    description = "Green strain at the quadrature points, full 3D material law"
+    strain = StrainTreatment(GreenStrain())
+    kernel = "compiled"

@@ -1,12 +1,15 @@
-"""ANCF-P48ps: P48 kinematics with the plane-stress law (in-plane Q, transverse shear k_s G,
-a decoupled thickness stiffness E), strains in the local plate frame."""
-from ..materials import plane_stress
+"""ANCF-P48ps: P48's Green strain with the plane-stress form of the material law (isotropic:
+in-plane Q, transverse shear k_s G, a decoupled thickness stiffness E), strains in the local
+plate frame."""
 from .base import ElementVariant
+from .strains import GreenStrain, StrainTreatment
 
 
 class P48ps(ElementVariant):
     name = "P48ps"
-    description = "plane-stress law, thickness stretch decoupled (no Poisson thickness locking)"
+    description = "Green strain, plane-stress law with the thickness stretch decoupled (no Poisson thickness locking)"
+    strain = StrainTreatment(GreenStrain())
+    kernel = "compiled"
 
-    def constitutive(self, material):
-        return plane_stress(material)
+    def law(self, material):
+        return material.plane_stress()

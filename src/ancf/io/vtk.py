@@ -1,7 +1,9 @@
-"""VTK output for ParaView: the plate's bottom and top surfaces evaluated with the shape
-functions (``refine`` x ``refine`` quads per element), with displacement, Green strain,
-second Piola-Kirchhoff stress (local plate frame, Voigt order xx yy zz yz xz xy) and the von
-Mises stress as point data."""
+"""VTK output for ParaView: the bottom and top surface of every ply (one ply for a homogeneous
+plate: the plate's bottom and top) evaluated with the shape functions (``refine`` x ``refine``
+quads per element), with displacement, Green strain, second Piola-Kirchhoff stress (local plate
+frame, Voigt order xx yy zz yz xz xy), the von Mises stress, and per ply the stress in the ply
+frame (axis 1 along the ply's fibre angle, 3 the normal), the ply number and which face
+(0 bottom, 1 top) as point data."""
 import os
 
 import numpy as np
@@ -9,25 +11,40 @@ import numpy as np
 from .atomic import atomic_path, write_text
 
 
+def ply_frame(S, angle):
+    """Voigt stresses S (..., 6) of the local frame in the frame turned by ``angle`` (...) [rad]
+    about the normal: S' = Q^T S Q with Q = R_z(angle). [Pa]"""
+    from ..kinematics import VOIGT, voigt_to_tensor
+    c, s = np.cos(angle), np.sin(angle)
+    Q = np.zeros(np.shape(angle) + (3, 3))
+    Q[..., 0, 0], Q[..., 0, 1], Q[..., 1, 0], Q[..., 1, 1], Q[..., 2, 2] = c, -s, s, c, 1.0
+    T = np.swapaxes(Q, -1, -2) @ voigt_to_tensor(S) @ Q
+    return np.stack([T[..., i, j] for i, j in VOIGT], axis=-1)
+
+
 class SurfaceGrid:
-    """Output points on zeta = -1 and +1 of every element, built once per model."""
+    """Output points on the faces of every ply of every element, bound once per model."""
 
     def __init__(self, model, refine=4):
-        from ..basis import Tables
         self.model = model
         s = np.linspace(-1, 1, refine + 1)
         X, Y = np.meshgrid(s, s)
         n1 = refine + 1
-        ne = model.mesh.n_elements
-        self.tables, quads, base = [], [], 0
         i, j = np.meshgrid(np.arange(refine), np.arange(refine))
         q = (j * n1 + i).ravel()
         local = np.stack([q, q + 1, q + n1 + 1, q + n1], axis=1)
-        for zeta in (-1.0, 1.0):
-            pts = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, zeta)])
-            self.tables.append(Tables(model.mesh, points=pts))
-            quads.append((local[None, :, :] + (base + np.arange(ne) * n1 * n1)[:, None, None]).reshape(-1, 4))
-            base += ne * n1 * n1
+        mats = model.materials
+        self.sheets, quads, base = [], [], 0  # (element indices, output ElementSet, ply, face)
+        for k in np.unique(mats.index):
+            els = np.flatnonzero(mats.index == k)
+            parent = model.element_set if len(els) == model.mesh.n_elements else model.element_set_of(els)
+            layers = model.element.law(mats.laws[k]).plies()
+            for p, (_, z0, z1, _) in enumerate(layers):
+                for face, zeta in ((0, z0), (1, z1)):
+                    pts = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, zeta)])
+                    self.sheets.append((els, parent.at_points(pts, plies=p), p, face))
+                    quads.append((local[None, :, :] + (base + np.arange(len(els)) * n1 * n1)[:, None, None]).reshape(-1, 4))
+                    base += len(els) * n1 * n1
         self.quads = np.vstack(quads)
 
     def fields(self, e):
@@ -36,18 +53,25 @@ class SurfaceGrid:
         model = self.model
         e_el = model.dofmap.gather(e)
         e0_el = model.dofmap.gather(model.e0)
-        pts, disp, strain, stress = [], [], [], []
-        for t in self.tables:
-            r = np.einsum("eqk,ekc->eqc", t.S, e_el).reshape(-1, 3)
-            r0 = np.einsum("eqk,ekc->eqc", t.S, e0_el).reshape(-1, 3)
-            E, S = model.element.stresses(t, e_el, model.D, model.element.prepare(model.mesh, t))
-            pts.append(r)
-            disp.append(r - r0)
-            strain.append(E.reshape(-1, 6))
-            stress.append(S.reshape(-1, 6))
-        S = np.vstack(stress)
-        return np.vstack(pts), {"displacement": np.vstack(disp), "green_strain": np.vstack(strain),
-                                "pk2_stress": S, "von_mises": von_mises(S)}
+        out = {k: [] for k in ("pts", "disp", "strain", "stress", "ply_stress", "ply", "face")}
+        for els, s, p, face in self.sheets:
+            t = s.tables
+            x, x0 = e_el[els], e0_el[els]
+            r = np.einsum("eqk,ekc->eqc", t.S, x).reshape(-1, 3)
+            r0 = np.einsum("eqk,ekc->eqc", t.S, x0).reshape(-1, 3)
+            E, S = s.stresses(x)
+            out["pts"].append(r)
+            out["disp"].append(r - r0)
+            out["strain"].append(E.reshape(-1, 6))
+            out["stress"].append(S.reshape(-1, 6))
+            out["ply_stress"].append(ply_frame(S, s.laws.angle).reshape(-1, 6))
+            out["ply"].append(np.full(len(r), p, dtype=np.int32))
+            out["face"].append(np.full(len(r), face, dtype=np.int32))
+        S = np.vstack(out["stress"])
+        return np.vstack(out["pts"]), {"displacement": np.vstack(out["disp"]), "green_strain": np.vstack(out["strain"]),
+                                       "pk2_stress": S, "von_mises": von_mises(S),
+                                       "ply_stress": np.vstack(out["ply_stress"]),
+                                       "ply": np.concatenate(out["ply"]), "face": np.concatenate(out["face"])}
 
 
 def write_vtu(model, path, e, refine=4, grid=None, point_data=None):

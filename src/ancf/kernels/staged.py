@@ -1,0 +1,413 @@
+"""Staged element kernels: the integration stage of :class:`ancf.elements.bound.ElementSet` in
+numba, one pass per element.
+
+The stages of a treatment are the flat arguments s0..s3 (:data:`ancf.kernels.stages.MAX_STAGES`,
+unused ones :class:`~ancf.kernels.stages.Skip`): numba's parallel loop, whose body it compiles
+with non-aliasing arrays (2x faster than the same code in a serial function, measured), cannot
+take nested stage tuples. Per element: the strain stages (:mod:`ancf.kernels.stages`, specialised by numba for each
+treatment's stage type) give E and dE at every point; the law of the point (kernel code, D in
+the local frame, parameters; :mod:`ancf.kernels.laws_numba`) gives S and dS/dE; enhanced modes
+Gamma (q, 6, n_a) are condensed by a local Newton iteration; the sums give F_e (Eq. 21), the
+exact tangent (material + geometric parts, static condensation) and the energy. Same algebra
+as the NumPy stage in ``bound.py`` (tested equal).
+"""
+import warnings
+
+import numba as nb
+import numpy as np
+from numba.core.errors import NumbaIRAssumptionWarning
+
+from ..elements.bound import MAXIT, TOL
+from .green_numba import FMA, finish_tangent
+from .laws_numba import SCRATCH, discrete_gradient, law_point
+from .stages import (stage_element, stage_geometric_element, stage_geometric_point, stage_point,
+                     stage_workspace)
+
+
+# numba's pedantic SSA check flags the inlined stage functions while compiling; harmless
+warnings.filterwarnings("ignore", category=NumbaIRAssumptionWarning, module="numba.core.ssa")
+
+
+# the stages of a treatment in order: s0..s3 with their workspaces w0..w3 (separate arrays)
+@nb.njit(inline="always")
+def _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3):
+    stage_element(s0, el, u, w0)
+    stage_element(s1, el, u, w1)
+    stage_element(s2, el, u, w2)
+    stage_element(s3, el, u, w3)
+
+
+@nb.njit(inline="always")
+def _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE):
+    stage_point(s0, el, q, u, w0, E, dE)
+    stage_point(s1, el, q, u, w1, E, dE)
+    stage_point(s2, el, q, u, w2, E, dE)
+    stage_point(s3, el, q, u, w3, E, dE)
+
+
+@nb.njit(inline="always")
+def _geometric_point(s0, s1, s2, s3, el, q, S_w, w0, w1, w2, w3, Kg):
+    stage_geometric_point(s0, el, q, S_w, w0, Kg)
+    stage_geometric_point(s1, el, q, S_w, w1, Kg)
+    stage_geometric_point(s2, el, q, S_w, w2, Kg)
+    stage_geometric_point(s3, el, q, S_w, w3, Kg)
+
+
+@nb.njit(inline="always")
+def _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg):
+    stage_geometric_element(s0, el, w0, Kg)
+    stage_geometric_element(s1, el, w1, Kg)
+    stage_geometric_element(s2, el, w2, Kg)
+    stage_geometric_element(s3, el, w3, Kg)
+
+
+@nb.njit(inline="always")
+def material_tangent(el, dE, C, w, K, CA):
+    """K[el] += dE^T C dE w (upper triangle, plus a few entries just below the diagonal that
+    finish_tangent overwrites); leaves CA = C dE w (6, 48)."""
+    for I in range(6):
+        for m in range(48):
+            acc = 0.0
+            for J in range(6):
+                acc += C[I, J] * dE[J, m]
+            CA[I, m] = acc * w
+    for a in range(0, 48, 4):  # four rows at a time: each CA[:, b] is loaded once for all four
+        for b in range(a, 48):
+            for r in range(4):
+                acc = 0.0
+                for I in range(6):
+                    acc += dE[I, a + r] * CA[I, b]
+                K[el, a + r, b] += acc
+
+
+@nb.njit(fastmath=FMA)
+def condense(Eall, Gam, w, idx, code, Dt, P, alpha):
+    """alpha with sum_q w_q Gamma_q^T S(E_q + Gamma_q alpha) = 0 by Newton from alpha = 0 (one
+    step when every point's law is linear; else until |d alpha| <= TOL (|alpha| + max |E|)),
+    halving a step that leads to non-finite stresses; Eall (q, 6) becomes the enhanced strain.
+    Returns the number of steps, or -1."""
+    nq, na = Gam.shape[0], Gam.shape[2]
+    E0 = Eall.copy()
+    emax = 0.0  # the strain scale of the element: alpha is a strain
+    for q in range(nq):
+        for I in range(6):
+            emax = max(emax, abs(E0[q, I]))
+    linear = True
+    for q in range(nq):
+        if code[idx[q]] != 0:
+            linear = False
+    S = np.empty(6)
+    C = np.empty((6, 6))
+    L = np.empty(SCRATCH)
+    Ee = np.empty(6)
+    step = np.zeros(na)
+    alpha[:] = 0.0
+    steps = -1
+    for it in range(MAXIT + 1):
+        r = np.zeros(na)
+        Kaa = np.zeros((na, na))
+        for q in range(nq):
+            for I in range(6):
+                acc = E0[q, I]
+                for a in range(na):
+                    acc += Gam[q, I, a] * alpha[a]
+                Ee[I] = acc
+            law_point(code[idx[q]], Dt, P, idx[q], Ee, S, C, L)
+            for a in range(na):
+                ra = 0.0
+                for I in range(6):
+                    ra += Gam[q, I, a] * S[I]
+                r[a] += w[q] * ra
+                for b in range(na):
+                    acc = 0.0
+                    for I in range(6):
+                        g = Gam[q, I, a]
+                        if g != 0.0:
+                            for J in range(6):
+                                acc += g * C[I, J] * Gam[q, J, b]
+                    Kaa[a, b] += w[q] * acc
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(Kaa))):
+            if it == 0:
+                return -1
+            for a in range(na):  # retreat half of the last step
+                step[a] *= 0.5
+                alpha[a] -= step[a]
+            continue
+        if it == MAXIT:
+            break
+        d = -np.linalg.solve(Kaa, r)
+        dmax = 0.0
+        amax = 0.0
+        for a in range(na):
+            alpha[a] += d[a]
+            step[a] = d[a]
+            dmax = max(dmax, abs(d[a]))
+            amax = max(amax, abs(alpha[a]))
+        if linear or dmax <= TOL * (amax + emax):
+            steps = it + 1
+            break
+    if steps < 0:
+        return -1
+    for q in range(nq):
+        for I in range(6):
+            acc = E0[q, I]
+            for a in range(na):
+                acc += Gam[q, I, a] * alpha[a]
+            Eall[q, I] = acc
+    return steps
+
+
+@nb.njit(inline="always")
+def _integrate_point(el, q, E, dE, dV, index, code, Dt, P, tangent, f, K, W, S, C, CA, L):
+    """Point q's share of F_e, W and the material tangent; leaves the weighted stress in S, the
+    tangent dS/dE in C and C dE w in CA."""
+    w = dV[el, q]
+    k = index[el, q]
+    psi = law_point(code[k], Dt, P, k, E, S, C, L)
+    W[el] += psi * w
+    for I in range(6):
+        S[I] *= w
+    for m in range(48):
+        acc = 0.0
+        for I in range(6):
+            acc += S[I] * dE[I, m]
+        f[el, m] += acc
+    if tangent:
+        material_tangent(el, dE, C, w, K, CA)
+
+
+@nb.njit(parallel=True, fastmath=FMA, cache=True)
+def _response(s0, s1, s2, s3, u, dV, index, code, Dt, P, tangent, f, K, W):
+    """Without enhanced modes (a separate kernel: the enhanced path in the same loop halves the
+    speed of this one, measured)."""
+    ne, nq = dV.shape
+    for ie in nb.prange(ne):
+        el = ie  # stages inline with a parameter named el: keep the loop index apart
+        w0 = stage_workspace(s0, nq)  # separate statements: a tuple of arrays halves the speed
+        w1 = stage_workspace(s1, nq)
+        w2 = stage_workspace(s2, nq)
+        w3 = stage_workspace(s3, nq)
+        _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
+        E = np.empty(6)
+        dE = np.empty((6, 48))
+        S = np.empty(6)
+        C = np.empty((6, 6))
+        CA = np.empty((6, 48))
+        L = np.empty(SCRATCH)
+        Kg = np.zeros((16, 16))
+        for q in range(nq):
+            _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
+            _integrate_point(el, q, E, dE, dV, index, code, Dt, P, tangent, f, K, W, S, C, CA, L)
+            if tangent:
+                _geometric_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, Kg)
+        if tangent:
+            _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg)
+            finish_tangent(K, Kg, el)
+
+
+@nb.njit(parallel=True, fastmath=FMA, cache=True)
+def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
+    """With enhanced modes Gamma (q, 6, n_a): all strains first, the parameters condensed, then
+    the sums with the enhanced strain and the static condensation of the tangent."""
+    ne, nq = dV.shape
+    na = Gam.shape[2]
+    for ie in nb.prange(ne):
+        el = ie  # stages inline with a parameter named el: keep the loop index apart
+        w0 = stage_workspace(s0, nq)
+        w1 = stage_workspace(s1, nq)
+        w2 = stage_workspace(s2, nq)
+        w3 = stage_workspace(s3, nq)
+        _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
+        E = np.empty(6)
+        dE = np.empty((6, 48))
+        S = np.empty(6)
+        C = np.empty((6, 6))
+        CA = np.empty((6, 48))
+        L = np.empty(SCRATCH)
+        Kg = np.zeros((16, 16))
+        Eall = np.empty((nq, 6))
+        dEall = np.empty((nq, 6, 48))
+        Kea = np.zeros((48, na))
+        Kaa = np.zeros((na, na))
+        for q in range(nq):
+            _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
+            for I in range(6):
+                Eall[q, I] = E[I]
+                for m in range(48):
+                    dEall[q, I, m] = dE[I, m]
+        status[el] = condense(Eall, Gam, dV[el], index[el], code, Dt, P, np.zeros(na))
+        for q in range(nq):
+            for I in range(6):
+                E[I] = Eall[q, I]
+                for m in range(48):
+                    dE[I, m] = dEall[q, I, m]
+            _integrate_point(el, q, E, dE, dV, index, code, Dt, P, tangent, f, K, W, S, C, CA, L)
+            if not tangent:
+                continue
+            _geometric_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, Kg)
+            w = dV[el, q]
+            for m in range(48):
+                for a in range(na):
+                    acc = 0.0
+                    for I in range(6):
+                        acc += CA[I, m] * Gam[q, I, a]
+                    Kea[m, a] += acc
+            for a in range(na):
+                for b in range(na):
+                    acc = 0.0
+                    for I in range(6):
+                        for J in range(6):
+                            acc += Gam[q, I, a] * C[I, J] * Gam[q, J, b]
+                    Kaa[a, b] += acc * w
+        if not tangent:
+            continue
+        _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg)
+        X = np.linalg.solve(Kaa, Kea.T.copy())  # static condensation: K - K_ea K_aa^-1 K_ae
+        for a in range(48):
+            for b in range(a, 48):
+                acc = 0.0
+                for i in range(na):
+                    acc += Kea[a, i] * X[i, b]
+                K[el, a, b] -= acc
+        finish_tangent(K, Kg, el)
+
+
+@nb.njit(parallel=True, fastmath=FMA, cache=True)
+def _stresses(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out, alpha_out, status):
+    ne, nq = dV.shape
+    na = Gam.shape[2]
+    for ie in nb.prange(ne):
+        el = ie  # stages inline with a parameter named el: keep the loop index apart
+        w0 = stage_workspace(s0, nq)  # separate statements: a tuple of arrays halves the speed
+        w1 = stage_workspace(s1, nq)
+        w2 = stage_workspace(s2, nq)
+        w3 = stage_workspace(s3, nq)
+        _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
+        E = np.empty(6)
+        dE = np.empty((6, 48))
+        S = np.empty(6)
+        C = np.empty((6, 6))
+        L = np.empty(SCRATCH)
+        Eall = np.empty((nq, 6))
+        for q in range(nq):
+            _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
+            for I in range(6):
+                Eall[q, I] = E[I]
+        if na > 0:
+            if given:
+                for q in range(nq):
+                    for I in range(6):
+                        for a in range(na):
+                            Eall[q, I] += Gam[q, I, a] * alpha_in[el, a]
+            else:
+                alpha = np.zeros(na)
+                status[el] = condense(Eall, Gam, dV[el], index[el], code, Dt, P, alpha)
+                for a in range(na):
+                    alpha_out[el, a] = alpha[a]
+        for q in range(nq):
+            for I in range(6):
+                E[I] = Eall[q, I]
+            law_point(code[index[el, q]], Dt, P, index[el, q], E, S, C, L)
+            for I in range(6):
+                E_out[el, q, I] = E[I]
+                S_out[el, q, I] = S[I]
+
+
+@nb.njit(fastmath=FMA)
+def _state_strains(s0, s1, s2, s3, el, u, w0, w1, w2, w3, Eall, dE):
+    """The strains (q, 6) of element el at displacement u (a call, not inlined: inlining the
+    stages more than once in one parallel loop trips numba's loop-index check)."""
+    E = np.empty(6)
+    _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
+    for q in range(Eall.shape[0]):
+        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
+        for I in range(6):
+            Eall[q, I] = E[I]
+
+
+@nb.njit(parallel=True, fastmath=FMA, cache=True)
+def _algorithmic(s0, s1, s2, s3, ua, ub, um, dV, index, code, Dt, P, Gam, f, status):
+    ne, nq = dV.shape
+    na = Gam.shape[2]
+    for ie in nb.prange(ne):
+        el = ie  # stages inline with a parameter named el: keep the loop index apart
+        w0 = stage_workspace(s0, nq)  # separate statements: a tuple of arrays halves the speed
+        w1 = stage_workspace(s1, nq)
+        w2 = stage_workspace(s2, nq)
+        w3 = stage_workspace(s3, nq)
+        Ea = np.empty((nq, 6))
+        Eb = np.empty((nq, 6))
+        E = np.empty(6)
+        Em = np.empty(6)
+        E1 = np.empty(6)
+        E2 = np.empty(6)
+        dE = np.empty((6, 48))
+        S = np.empty(6)
+        C = np.empty((6, 6))
+        L = np.empty(SCRATCH)
+        _state_strains(s0, s1, s2, s3, el, ua, w0, w1, w2, w3, Ea, dE)
+        _state_strains(s0, s1, s2, s3, el, ub, w0, w1, w2, w3, Eb, dE)
+        if na > 0:
+            alpha = np.zeros(na)
+            sa = condense(Ea, Gam, dV[el], index[el], code, Dt, P, alpha)
+            sb = condense(Eb, Gam, dV[el], index[el], code, Dt, P, alpha)
+            status[el] = min(sa, sb)
+        _element(s0, s1, s2, s3, el, um, w0, w1, w2, w3)
+        for q in range(nq):
+            _point(s0, s1, s2, s3, el, q, um, w0, w1, w2, w3, E, dE)
+            for I in range(6):
+                E1[I] = Ea[q, I]
+                E2[I] = Eb[q, I]
+            k = index[el, q]
+            discrete_gradient(code[k], Dt, P, k, E1, E2, S, C, L, Em)
+            w = dV[el, q]
+            for m in range(48):
+                acc = 0.0
+                for I in range(6):
+                    acc += S[I] * dE[I, m]
+                f[el, m] += w * acc
+
+
+def _laws(laws):
+    return laws.index, laws.code, laws.D, laws.params
+
+
+def response(sd, tables, laws, Gam, e_el, tangent=True):
+    """F_e (e, 16, 3), tangent (e, 48, 48) or None, energy (e,) and the condensation status (e,)."""
+    ne = e_el.shape[0]
+    u = np.ascontiguousarray(e_el - tables.e0_el)
+    f = np.zeros((ne, 48))
+    K = np.zeros((ne, 48, 48)) if tangent else np.zeros((1, 1, 1))
+    W = np.zeros(ne)
+    status = np.zeros(ne, dtype=np.int64)
+    if Gam.shape[2]:
+        _response_enhanced(*sd, u, tables.dV, *_laws(laws), Gam, tangent, f, K, W, status)
+    else:
+        _response(*sd, u, tables.dV, *_laws(laws), tangent, f, K, W)
+    return f.reshape(ne, 16, 3), (K if tangent else None), W, status
+
+
+def stresses(sd, tables, laws, Gam, e_el, alpha=None):
+    """E, S (e, q, 6) at the set's points, the condensed parameters (e, n_a) and the status; with
+    ``alpha`` given (output points) the enhanced strain uses it instead of condensing here."""
+    ne, nq = tables.dV.shape
+    na = Gam.shape[2]
+    u = np.ascontiguousarray(e_el - tables.e0_el)
+    E, S = np.zeros((ne, nq, 6)), np.zeros((ne, nq, 6))
+    alpha_out = np.zeros((ne, na))
+    given = alpha is not None
+    alpha_in = np.ascontiguousarray(alpha, dtype=float) if given else alpha_out
+    status = np.zeros(ne, dtype=np.int64)
+    _stresses(*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, E, S, alpha_out, status)
+    return E, S, alpha_out, status
+
+
+def algorithmic(sd, tables, laws, Gam, ea_el, eb_el):
+    """Discrete-gradient elastic force per element (e, 16, 3) and the condensation status."""
+    ne = ea_el.shape[0]
+    ua = np.ascontiguousarray(ea_el - tables.e0_el)
+    ub = np.ascontiguousarray(eb_el - tables.e0_el)
+    f = np.zeros((ne, 48))
+    status = np.zeros(ne, dtype=np.int64)
+    _algorithmic(*sd, ua, ub, np.ascontiguousarray(0.5 * (ua + ub)), tables.dV, *_laws(laws), Gam, f, status)
+    return f.reshape(ne, 16, 3), status
