@@ -14,14 +14,15 @@ True
 from .elements import ElementSet, ElementVariant, element_names, get_element
 from .errors import (AncfError, ConstraintError, ConvergenceError, InputError, LoadError, MaterialError,
                      MeshError, SolverError)
-from .materials import Material, Regions
+from .materials import Laminate, Material, MooneyRivlin, NeoHookean, Orthotropic, Ply, Regions
 from .mesh import Mesh, cylindrical_panel, quad_mesh, rectangle
 from .model import Model
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "AncfError", "ConstraintError", "ConvergenceError", "ElementSet", "ElementVariant", "InputError", "LoadError",
-    "Material", "MaterialError", "Mesh", "MeshError", "Model", "Regions", "SolverError", "cylindrical_panel",
-    "element_names", "get_element", "quad_mesh", "rectangle",
+    "AncfError", "ConstraintError", "ConvergenceError", "ElementSet", "ElementVariant", "InputError", "Laminate",
+    "LoadError", "Material", "MaterialError", "Mesh", "MeshError", "Model", "MooneyRivlin", "NeoHookean",
+    "Orthotropic", "Ply", "Regions", "SolverError", "cylindrical_panel", "element_names", "get_element",
+    "quad_mesh", "rectangle",
 ]

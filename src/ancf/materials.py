@@ -111,6 +111,296 @@ class Linear(Law):
         return self._name
 
 
+class Orthotropic(Law):
+    """Orthotropic St. Venant-Kirchhoff law in its axes (1 fibre, 2 in-plane transverse, 3 normal):
+    ``E`` = (E1, E2, E3) [Pa], ``nu`` = (nu12, nu13, nu23) [-] (nu_ij = -E_jj / E_ii under S_ii,
+    nu_ji = nu_ij E_j / E_i), ``G`` = (G12, G13, G23) [Pa], ``rho`` [kg/m^3], ``k_s`` [-]
+    (transverse shear factor of the plane-stress form). S = D E with D the inverse of the
+    compliance, which must be positive definite."""
+
+    isotropic = False
+
+    def __init__(self, E, nu, G, rho=0.0, k_s=1.0):
+        self.E = _triple("E", E, lambda v: v > 0, "Young's moduli (E1, E2, E3) must be > 0 (Pa)")
+        self.nu = _triple("nu", nu, lambda v: True, "Poisson's ratios (nu12, nu13, nu23)")
+        self.G = _triple("G", G, lambda v: v > 0, "shear moduli (G12, G13, G23) must be > 0 (Pa)")
+        self.rho = _check("rho", rho, lambda v: v >= 0, "must be >= 0 (density in kg/m^3)")
+        self.k_s = _check("k_s", k_s, lambda v: v > 0, "must be > 0 (shear correction factor)")
+        (E1, E2, E3), (n12, n13, n23) = self.E, self.nu
+        Cn = np.array([[1 / E1, -n12 / E1, -n13 / E1], [-n12 / E1, 1 / E2, -n23 / E2], [-n13 / E1, -n23 / E2, 1 / E3]])
+        if np.linalg.eigvalsh(Cn).min() <= 0:
+            raise MaterialError(
+                f"nu = {self.nu} with E = {self.E}: the orthotropic compliance is not positive definite; "
+                "need |nu12| < sqrt(E1/E2), |nu13| < sqrt(E1/E3), |nu23| < sqrt(E2/E3) and "
+                "1 - nu12 nu21 - nu13 nu31 - nu23 nu32 - 2 nu21 nu32 nu13 > 0")
+        self._compliance = np.zeros((6, 6))
+        self._compliance[:3, :3] = Cn
+        G12, G13, G23 = self.G
+        self._compliance[[3, 4, 5], [3, 4, 5]] = 1 / G23, 1 / G13, 1 / G12  # Voigt yz, xz, xy
+
+    def compliance(self):
+        """The 6 x 6 Voigt compliance, E = compliance S (engineering shears). [1/Pa]"""
+        return self._compliance.copy()
+
+    def stiffness(self):
+        return np.linalg.inv(self._compliance)
+
+    def plane_stress(self):
+        """In-plane reduced stiffness Q = (in-plane block of the compliance)^-1 (S_zz = 0),
+        transverse shears k_s G13, k_s G23, and a decoupled thickness stiffness E3."""
+        ip = [0, 1, 5]
+        D = np.zeros((6, 6))
+        D[np.ix_(ip, ip)] = np.linalg.inv(self._compliance[np.ix_(ip, ip)])
+        D[2, 2] = self.E[2]
+        D[3, 3] = self.k_s * self.G[2]
+        D[4, 4] = self.k_s * self.G[1]
+        return Linear(D, self.rho, f"plane-stress form of {self!r}", isotropic=False)
+
+    def __repr__(self):
+        return f"Orthotropic(E={_g(self.E)}, nu={_g(self.nu)}, G={_g(self.G)}, rho={self.rho:g})"
+
+
+class Ply:
+    """One ply of a laminate: a law (``Material``, ``Orthotropic``, a hyperelastic law),
+    its ``thickness`` [m] > 0 and ``angle_deg``, the angle of its axis 1 from the element's
+    reference r_x direction projected on the mid-surface, about the normal [deg]."""
+
+    def __init__(self, material, thickness, angle_deg=0.0):
+        if not isinstance(material, Law) or isinstance(material, Laminate):
+            raise MaterialError(f"Ply: material = {material!r}: expected a material law (not a laminate)")
+        self.material = material
+        self.thickness = _check("ply thickness", thickness, lambda v: v > 0, "must be > 0 (m)")
+        self.angle_deg = _check("ply angle_deg", angle_deg, lambda v: True, "the ply angle in degrees")
+
+    def __repr__(self):
+        return f"Ply({self.material!r}, {self.thickness:g}, {self.angle_deg:g})"
+
+
+class Laminate(Law):
+    """Plies bottom (zeta = -1) to top (zeta = +1); their thicknesses must add up to the plate
+    thickness. The element set integrates n_zeta Gauss points inside each ply; ``rho`` is the
+    thickness-weighted mean density (the mass matrix uses each ply's own)."""
+
+    def __init__(self, plies):
+        plies = list(plies) if not isinstance(plies, Ply) else [plies]
+        if not plies or not all(isinstance(p, Ply) for p in plies):
+            raise MaterialError(f"Laminate: expected a list of ancf.Ply, got {plies!r}")
+        self.layers = plies
+        t = np.array([p.thickness for p in plies])
+        self.thickness = float(t.sum())
+        self.breaks = np.concatenate([[-1.0], -1.0 + 2.0 * np.cumsum(t) / self.thickness])
+        self.breaks[-1] = 1.0
+        self.rho = float(np.dot(t, [p.material.rho for p in plies]) / self.thickness)
+        self.isotropic = False
+
+    @property
+    def code(self):
+        raise MaterialError("a Laminate is evaluated ply by ply (Laminate.plies())")
+
+    def stiffness(self):
+        raise MaterialError("a Laminate has one stiffness per ply (Laminate.plies())")
+
+    def plies(self):
+        return tuple((p.material, float(self.breaks[i]), float(self.breaks[i + 1]), math.radians(p.angle_deg))
+                     for i, p in enumerate(self.layers))
+
+    def plane_stress(self):
+        return Laminate([Ply(p.material.plane_stress(), p.thickness, p.angle_deg) for p in self.layers])
+
+    def abd(self):
+        """Classical lamination theory: the 3 x 3 matrices A [N/m], B [N], D [N m] with
+        [N; M] = [[A, B], [B, D]] [eps0; kappa] (in-plane Voigt xx, yy, xy; z from the mid-plane;
+        E(z) = eps0 + z kappa), from each ply's reduced stiffness Q (plane stress, S_zz = 0)
+        turned by its angle about the normal (angles from the x axis)."""
+        ip = [0, 1, 5]
+        A, B, D = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, 3))
+        z = 0.5 * self.thickness * self.breaks
+        for p, z0, z1 in zip(self.layers, z[:-1], z[1:]):
+            Cs = np.linalg.inv(p.material.stiffness())
+            Q = np.zeros((6, 6))
+            Q[np.ix_(ip, ip)] = np.linalg.inv(Cs[np.ix_(ip, ip)])
+            Q = rotate_about_normal(Q, math.radians(p.angle_deg))[np.ix_(ip, ip)]
+            A += Q * (z1 - z0)
+            B += Q * (z1 ** 2 - z0 ** 2) / 2
+            D += Q * (z1 ** 3 - z0 ** 3) / 3
+        return A, B, D
+
+    def __repr__(self):
+        return f"Laminate({len(self.layers)} plies, {self.thickness:g} thick)"
+
+
+class NeoHookean(Law):
+    """Compressible Neo-Hooke law psi = mu/2 (I1 - 3) - mu ln J + lambda/2 (ln J)^2 with the Lame
+    parameters of ``E`` [Pa] > 0 and ``nu`` in (-1, 0.5) (its small-strain limit is the
+    St. Venant-Kirchhoff law of E, nu), density ``rho`` [kg/m^3]."""
+
+    code = NEO_HOOKE
+
+    def __init__(self, E, nu, rho=0.0):
+        self.E = _check("E", E, lambda v: v > 0, "must be > 0 (Young's modulus in Pa)")
+        self.nu = _check("nu", nu, lambda v: -1.0 < v < 0.5, "must lie in (-1, 0.5) for a compressible law")
+        self.rho = _check("rho", rho, lambda v: v >= 0, "must be >= 0 (density in kg/m^3)")
+        self.mu = self.E / (2.0 * (1.0 + self.nu))
+        self.lam = self.E * self.nu / ((1.0 + self.nu) * (1.0 - 2.0 * self.nu))
+
+    def parameters(self):
+        return np.array([self.mu, self.lam, 0.0, 0.0])
+
+    def stiffness(self):
+        return _isotropic(self.lam, self.mu)
+
+    def response(self, E):
+        return hyperelastic_response(self.code, np.broadcast_to(self.parameters(), E.shape[:-1] + (4,)), E)
+
+    def __repr__(self):
+        return f"NeoHookean(E={self.E:g}, nu={self.nu:g}, rho={self.rho:g})"
+
+
+class MooneyRivlin(Law):
+    """Compressible Mooney-Rivlin law psi = c10 (I1bar - 3) + c01 (I2bar - 3) + kappa/2 (J - 1)^2
+    with the isochoric invariants I1bar = J^-2/3 I1, I2bar = J^-4/3 I2: ``c10``, ``c01`` >= 0 [Pa]
+    with c10 + c01 > 0 (small-strain shear modulus mu = 2 (c10 + c01)), bulk modulus ``kappa`` > 0
+    [Pa], density ``rho`` [kg/m^3]."""
+
+    code = MOONEY_RIVLIN
+
+    def __init__(self, c10, c01, kappa, rho=0.0):
+        self.c10 = _check("c10", c10, lambda v: v >= 0, "must be >= 0 (Pa)")
+        self.c01 = _check("c01", c01, lambda v: v >= 0, "must be >= 0 (Pa)")
+        if self.c10 + self.c01 <= 0:
+            raise MaterialError(f"c10 + c01 = {self.c10 + self.c01!r}: must be > 0 (shear modulus mu = 2 (c10 + c01))")
+        self.kappa = _check("kappa", kappa, lambda v: v > 0, "must be > 0 (bulk modulus in Pa)")
+        self.rho = _check("rho", rho, lambda v: v >= 0, "must be >= 0 (density in kg/m^3)")
+
+    def parameters(self):
+        return np.array([self.c10, self.c01, self.kappa, 0.0])
+
+    def stiffness(self):
+        mu = 2.0 * (self.c10 + self.c01)
+        return _isotropic(self.kappa - 2.0 * mu / 3.0, mu)
+
+    def response(self, E):
+        return hyperelastic_response(self.code, np.broadcast_to(self.parameters(), E.shape[:-1] + (4,)), E)
+
+    def __repr__(self):
+        return f"MooneyRivlin(c10={self.c10:g}, c01={self.c01:g}, kappa={self.kappa:g}, rho={self.rho:g})"
+
+
+def _isotropic(lam, mu):
+    D = np.zeros((6, 6))
+    D[:3, :3] = lam
+    D[[0, 1, 2], [0, 1, 2]] += 2 * mu
+    D[[3, 4, 5], [3, 4, 5]] = mu
+    return D
+
+
+def _g(t):
+    return "(" + ", ".join(f"{v:g}" for v in t) + ")"
+
+
+def _triple(name, value, ok, why):
+    try:
+        vals = [float(v) for v in value]
+    except (TypeError, ValueError):
+        raise MaterialError(f"{name} = {value!r}: expected three numbers; {why}") from None
+    if len(vals) != 3:
+        raise MaterialError(f"{name} = {value!r}: expected three numbers; {why}")
+    for v in vals:
+        if math.isnan(v) or math.isinf(v) or not ok(v):
+            raise MaterialError(f"{name} = {value!r}: {why}")
+    return tuple(vals)
+
+
+# -- hyperelastic laws from the right Cauchy-Green tensor C = 2 E + I (NumPy reference) --------------
+def _x_minus_log1p(x):
+    """x - log(1 + x) without cancellation (series below |x| = 1e-3)."""
+    x = np.asarray(x, dtype=float)
+    small = np.abs(x) < 1e-3
+    xs = np.where(small, x, 0.0)
+    series = xs * xs * (0.5 - xs * (1 / 3 - xs * (0.25 - xs * (0.2 - xs / 6))))
+    return np.where(small, series, x - np.log1p(np.where(small, 0.0, x)))
+
+
+def _expm1_minus_x(x):
+    """exp(x) - 1 - x without cancellation (series below |x| = 1e-3)."""
+    x = np.asarray(x, dtype=float)
+    small = np.abs(x) < 1e-3
+    xs = np.where(small, x, 0.0)
+    series = xs * xs * (0.5 + xs * (1 / 6 + xs * (1 / 24 + xs * (1 / 120 + xs / 720))))
+    return np.where(small, series, np.expm1(x) - x)
+
+
+def hyperelastic_response(code, p, E):
+    """psi [J/m^3], S (..., 6) [Pa] and dS/dE (..., 6, 6) [Pa] of law ``code`` with parameters
+    p (..., 4) at Voigt Green strains E (..., 6) (docs/materials.md):
+
+    S = 2 W1 I + 2 W2 (I1 I - C) + J W_J C^-1 and
+    dS/dE = 4 W2 (I (x) I - II) + 2 J W1J (I (x) C^-1 + C^-1 (x) I) + 2 J W2J (B (x) C^-1 +
+    C^-1 (x) B) + (J^2 W_JJ + J W_J) C^-1 (x) C^-1 - 2 J W_J II_C^-1,
+    B = I1 I - C, with the derivatives W_i of psi(I1, I2, J). The stress is written without the
+    cancellation of C - I (small strains keep full precision)."""
+    from .kinematics import VOIGT
+    E = np.asarray(E, dtype=float)
+    Et = np.empty(E.shape[:-1] + (3, 3))
+    for I, (i, j) in enumerate(VOIGT):
+        Et[..., i, j] = Et[..., j, i] = E[..., I] * (1.0 if i == j else 0.5)
+    eye = np.eye(3)
+    trE = np.trace(Et, axis1=-2, axis2=-1)
+    E2 = Et @ Et
+    I2E = 0.5 * (trE ** 2 - np.trace(E2, axis1=-2, axis2=-1))
+    I3E = np.linalg.det(Et)
+    delta = 2 * trE + 4 * I2E + 8 * I3E  # det C - 1
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lnJ = 0.5 * np.log1p(delta)
+    J = np.exp(lnJ)
+    t = 0.5 * _x_minus_log1p(delta) - 2 * I2E - 4 * I3E  # tr E - ln J
+    C = eye + 2 * Et
+    Ci = np.linalg.inv(C)
+    I1 = 3 + 2 * trE
+    I2 = 3 + 4 * trE + 4 * I2E
+    dev = Et - trE[..., None, None] / 3 * eye
+    p = np.asarray(p, dtype=float)
+    if code == NEO_HOOKE:
+        mu, lam = p[..., 0], p[..., 1]
+        psi = mu * t + 0.5 * lam * lnJ ** 2
+        St = Ci @ (2 * mu[..., None, None] * Et + (lam * lnJ)[..., None, None] * eye)
+        W2 = W1J = W2J = np.zeros_like(J)
+        JWJ = lam * lnJ - mu
+        J2WJJ = mu + lam * (1 - lnJ)
+    elif code == MOONEY_RIVLIN:
+        c10, c01, kap = p[..., 0], p[..., 1], p[..., 2]
+        b = -2.0 / 3.0 * lnJ
+        Jm23, Jm43 = np.exp(b), np.exp(2 * b)
+        I1bar_3 = 3 * _expm1_minus_x(b) + 2 * trE * np.expm1(b) + 2 * t
+        I2bar_3 = 3 * _expm1_minus_x(2 * b) + 4 * t + 4 * trE * np.expm1(2 * b) + 4 * I2E * Jm43
+        Jm1 = np.expm1(lnJ)
+        psi = c10 * I1bar_3 + c01 * I2bar_3 + 0.5 * kap * Jm1 ** 2
+        A = trE[..., None, None] * Et - E2 - (2.0 / 3.0) * I2E[..., None, None] * eye
+        St = Ci @ (4 * (c10 * Jm23)[..., None, None] * dev + (2 * c01 * Jm43)[..., None, None] * (2 * dev + 4 * A)
+                   + (kap * J * Jm1)[..., None, None] * eye)
+        W2 = c01 * Jm43
+        W1J = -2.0 / 3.0 * c10 * Jm23  # J dW1/dJ
+        W2J = -4.0 / 3.0 * c01 * Jm43  # J dW2/dJ
+        JWJ = -2.0 / 3.0 * c10 * Jm23 * I1 - 4.0 / 3.0 * c01 * Jm43 * I2 + kap * J * Jm1
+        J2WJJ = 10.0 / 9.0 * c10 * Jm23 * I1 + 28.0 / 9.0 * c01 * Jm43 * I2 + kap * J * J
+    else:
+        raise MaterialError(f"law code {code}: not a hyperelastic law")
+    S = np.stack([St[..., i, j] for i, j in VOIGT], axis=-1)
+    i, j = np.array(VOIGT).T
+    a, b_ = i[:, None], j[:, None]
+    c, d = i[None, :], j[None, :]
+    Bt = I1[..., None, None] * eye - C
+    vC, vB, vI = Ci[..., i, j], Bt[..., i, j], eye[i, j]
+    II = 0.5 * (eye[a, c] * eye[b_, d] + eye[a, d] * eye[b_, c])
+    IIC = 0.5 * (Ci[..., a, c] * Ci[..., b_, d] + Ci[..., a, d] * Ci[..., b_, c])
+    outer = lambda x, y: x[..., :, None] * y[..., None, :]  # noqa: E731
+    T = (4 * W2[..., None, None] * (outer(np.broadcast_to(vI, vC.shape), np.broadcast_to(vI, vC.shape)) - II)
+         + 2 * W1J[..., None, None] * (outer(np.broadcast_to(vI, vC.shape), vC) + outer(vC, np.broadcast_to(vI, vC.shape)))
+         + 2 * W2J[..., None, None] * (outer(vB, vC) + outer(vC, vB))
+         + (J2WJJ + JWJ)[..., None, None] * outer(vC, vC) - 2 * JWJ[..., None, None] * IIC)
+    return psi, S, T
+
+
 def _check(name, value, ok, why):
     try:
         v = float(value)
@@ -244,3 +534,4 @@ class MaterialMap:
 
     def __repr__(self):
         return f"MaterialMap({len(self.index)} elements, {len(self.laws)} laws)"
+

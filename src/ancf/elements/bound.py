@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import materials as mat
 from ..basis import Tables
-from ..errors import ConvergenceError, MaterialError
+from ..errors import MaterialError
 from ..quadrature import layered_rule
 from .base import get_element
 
@@ -241,8 +241,7 @@ class ElementSet:
         if self.kernel == "compiled":
             from ..kernels import staged
             f, K, W, status = staged.response(self._compiled(), self.tables, self.laws, self.Gamma, e_el, tangent)
-            self._check(status)
-            return f, K, W
+            return self._failed(status, f, K, W)
         return self._response_numpy(e_el, tangent)
 
     def enhanced_parameters(self, e_el):
@@ -254,8 +253,7 @@ class ElementSet:
         if self.kernel == "compiled":
             from ..kernels import staged
             _, _, alpha, status = staged.stresses(self._compiled(), self.tables, self.laws, self.Gamma, e_el, None)
-            self._check(status)
-            return alpha
+            return self._failed(status, alpha)[0]
         E, _ = self.variant.strain.strain(self.tables, self.data, e_el)
         return self._condense(E)[0]
 
@@ -266,8 +264,7 @@ class ElementSet:
         if self.kernel == "compiled":
             from ..kernels import staged
             E, S, _, status = staged.stresses(self._compiled(), self.tables, self.laws, self.Gamma, e_el, alpha)
-            self._check(status)
-            return E, S
+            return self._failed(status, E, S)
         E, dE = self.variant.strain.strain(self.tables, self.data, e_el)
         if self.n_enhanced:
             E = self._condense(E)[1] if alpha is None else E + np.einsum("qIa,ea->eqI", self.Gamma, alpha)
@@ -300,8 +297,7 @@ class ElementSet:
         if self.kernel == "compiled":
             from ..kernels import staged
             f, status = staged.algorithmic(self._compiled(), self.tables, self.laws, self.Gamma, ea_el, eb_el)
-            self._check(status)
-            return f
+            return self._failed(status, f)[0]
         strain = self.variant.strain
         Ea, _ = strain.strain(self.tables, self.data, ea_el)
         Eb, _ = strain.strain(self.tables, self.data, eb_el)
@@ -331,42 +327,53 @@ class ElementSet:
         return np.einsum("eqk,eq,eqm->ekm", t.S, t.dV * self.laws.rho, t.S)
 
     # -- the NumPy integration stage --------------------------------------------------------------
-    def _check(self, status):
-        bad = np.flatnonzero(np.asarray(status) < 0)
-        if len(bad):
-            raise ConvergenceError(f"enhanced-strain condensation did not converge in {MAXIT} Newton steps in "
-                                   f"element(s) {bad[:5].tolist()} of {self!r} (a strain state the law cannot "
-                                   "carry, e.g. det C <= 0)")
+    def _failed(self, status, *arrays):
+        """Elements whose enhanced parameters did not converge (status < 0: a strain state the law
+        cannot carry, e.g. det C <= 0, as in a diverging Newton iterate) get NaN in ``arrays``: the
+        solvers take a non-finite residual as a failed iteration and cut the step."""
+        bad = np.asarray(status) < 0
+        if bad.any():
+            for a in arrays:
+                if a is not None:
+                    a[bad] = np.nan
+        return arrays
 
     def _condense(self, E):
         """Enhanced parameters alpha (e, n_a) with int Gamma^T S(E + Gamma alpha) dV = 0 by Newton
-        (one step for linear laws; else until |d alpha| <= TOL (|alpha| + max |E|)), and at the
-        converged state: the enhanced strain, psi, S, dS/dE
+        (one step for linear laws; else until |d alpha| <= TOL (|alpha| + max |E|); NaN for an
+        element that does not converge in MAXIT steps), and at the converged state: the enhanced strain, psi, S, dS/dE
         and K_aa = int Gamma^T (dS/dE) Gamma dV."""
         G, dV = self.Gamma, self.tables.dV
         ne = len(E)
         alpha = np.zeros((ne, G.shape[2]))
         emax = np.abs(E).max(axis=(1, 2))  # the strain scale of each element: alpha is a strain
         active = np.ones(ne, dtype=bool)
-        for it in range(MAXIT):
+        failed = np.zeros(ne, dtype=bool)
+        for it in range(MAXIT + 1):
             Eenh = E + np.einsum("qIa,ea->eqI", G, alpha)
-            psi, S, C = self.laws.evaluate(Eenh)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                psi, S, C = self.laws.evaluate(Eenh)
             if np.ndim(C) == 2:
                 Kaa = np.einsum("qIa,qIb,eq->eab", G, np.einsum("IJ,qJb->qIb", C, G), dV)
             else:
                 Kaa = np.einsum("qIa,eqIJ,qJb,eq->eab", G, C, G, dV, optimize=True)
-            if not active.any():
+            if not active.any() or it == MAXIT:
+                failed |= active
+                if failed.any():
+                    for a in (alpha, Eenh, psi, S, Kaa) + ((C,) if np.ndim(C) > 2 else ()):
+                        a[failed] = np.nan
                 return alpha, Eenh, psi, S, C, Kaa
             r = np.einsum("qIa,eqI,eq->ea", G, S, dV)
-            d = -np.linalg.solve(Kaa, r[..., None])[..., 0]
-            if not np.all(np.isfinite(d[active])):
-                self._check(np.where(~np.isfinite(d).all(axis=1), -1, 0))
+            ok = np.isfinite(r).all(axis=1) & np.isfinite(Kaa).all(axis=(1, 2))
+            d = np.zeros_like(r)
+            d[ok] = -np.linalg.solve(Kaa[ok], r[ok][..., None])[..., 0]
+            failed |= active & ~ok  # no step halving here: such a state is far from any solution
+            active &= ok
             alpha[active] += d[active]
             done = np.abs(d).max(axis=1) <= TOL * (np.abs(alpha).max(axis=1) + emax)
             active &= ~done
             if self.laws.linear:
                 active[:] = False
-        self._check(np.where(active, -1, 0))
 
     def _response_numpy(self, e_el, tangent=True):
         strain, t = self.variant.strain, self.tables

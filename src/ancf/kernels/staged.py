@@ -236,6 +236,8 @@ def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, 
                 for m in range(48):
                     dEall[q, I, m] = dE[I, m]
         status[el] = condense(Eall, Gam, dV[el], index[el], code, Dt, P, np.zeros(na))
+        if status[el] < 0:
+            continue  # marked NaN by the caller
         for q in range(nq):
             for I in range(6):
                 E[I] = Eall[q, I]
@@ -302,6 +304,8 @@ def _stresses(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, E
             else:
                 alpha = np.zeros(na)
                 status[el] = condense(Eall, Gam, dV[el], index[el], code, Dt, P, alpha)
+                if status[el] < 0:
+                    continue
                 for a in range(na):
                     alpha_out[el, a] = alpha[a]
         for q in range(nq):
@@ -352,6 +356,8 @@ def _algorithmic(s0, s1, s2, s3, ua, ub, um, dV, index, code, Dt, P, Gam, f, sta
             sa = condense(Ea, Gam, dV[el], index[el], code, Dt, P, alpha)
             sb = condense(Eb, Gam, dV[el], index[el], code, Dt, P, alpha)
             status[el] = min(sa, sb)
+            if status[el] < 0:
+                continue
         _element(s0, s1, s2, s3, el, um, w0, w1, w2, w3)
         for q in range(nq):
             _point(s0, s1, s2, s3, el, q, um, w0, w1, w2, w3, E, dE)
