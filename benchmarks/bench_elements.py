@@ -1,5 +1,17 @@
-"""Benchmark: cost of the elastic forces and of forces + tangent per element variant on a
-32 x 32 mesh (1024 elements), relative to P48. Writes JSON and prints a table."""
+"""Benchmark: cost of the elastic forces and of forces + tangent of the bound element set on an
+n x n mesh (default 32 x 32 = 1024 elements), per variant and per material law.
+
+Rows and the ratio each is compared with:
+- every variant with one isotropic St. Venant-Kirchhoff law, against P48;
+- the fused one-D P48 kernel the element set replaced (benchmarks/fused_reference.py), against
+  the element set's P48 (the single-material path must cost the same);
+- a [0/45/-45/90] laminate (one 6 x 6 per point, 2 Gauss points per ply: 128 points), against
+  the single-material kernel with the same 4 x 4 x 8 rule (the cost per point) and with its
+  default 4 x 4 x 2 rule;
+- Neo-Hooke and Mooney-Rivlin (stress and tangent from C = 2E + I), against the same variant
+  with St. Venant-Kirchhoff.
+Writes JSON and prints a table; ratios are best of three runs, from one run of the script.
+"""
 import argparse
 import json
 import os
@@ -9,34 +21,60 @@ import numpy as np
 from timing import best_of
 
 
-
 def main(argv=None):
     import ancf
+    from fused_reference import fused_response
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--n", type=int, default=32)
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "results", "elements.json"))
     args = ap.parse_args(argv)
     mesh = ancf.rectangle(1.0, 1.0, args.n, args.n, 0.01)
+    steel = ancf.Material(2.1e11, 0.3)
+    cfrp = ancf.Orthotropic((1.4e11, 1.0e10, 1.0e10), (0.3, 0.3, 0.45), (5e9, 5e9, 3.5e9))
+    quasi = ancf.Laminate([ancf.Ply(cfrp, 0.0025, a) for a in (0, 45, -45, 90)])
+    rubber = ancf.NeoHookean(2.1e11, 0.3)
+    mr = ancf.MooneyRivlin(2e10, 2.04e10, 1.75e11)
+    e = mesh.e0.reshape(-1) + 1e-3 * np.random.default_rng(0).standard_normal(mesh.n_dof)
     rows = []
+
+    def row(label, model, against=None, fn=None):
+        s = model.element_set
+        e_el = model.dofmap.gather(e)
+        fn = fn or (lambda tan: s.response(e_el, tan))
+        fn(True)  # warm-up (compilation)
+        tf = best_of(lambda: fn(False))
+        tk = best_of(lambda: fn(True))
+        r = {"case": label, "variant": model.element.name, "points": int(s.tables.dV.shape[1]),
+             "point_laws": int(len(s.laws.code)), "kernel": s.kernel, "force_s": tf, "force_tangent_s": tk,
+             "against": against}
+        rows.append(r)
+        return r
+
+    by = {}
     for name in ancf.element_names():
-        model = ancf.Model(mesh, ancf.Material(2.1e11, 0.3), element=name)
-        e = model.e0 + 1e-3 * np.random.default_rng(0).standard_normal(model.n_dof)
-        model.internal(e)  # warm-up (compilation)
-        tf = best_of(lambda: model.internal(e, tangent=False))
-        tk = best_of(lambda: model.internal(e, tangent=True))
-        rows.append({"element": name, "elements": mesh.n_elements, "force_s": tf, "force_tangent_s": tk,
-                     "kernel": model.element_set.kernel})
-    base = next(r for r in rows if r["element"] == "P48")
+        by[name] = row(f"{name}, SVK", ancf.Model(mesh, steel, element=name), "P48, SVK")
+    m = ancf.Model(mesh, steel)
+    row("P48, SVK, fused reference kernel", m, "P48, SVK",
+        fn=lambda tan: fused_response(m.tables, m.dofmap.gather(e), m.D, tan))
+    row("P48, SVK, 4x4x8 rule", ancf.Model(mesh, steel, order=(4, 4, 8)), "P48, SVK")
+    row("P48, laminate [0/45/-45/90]", ancf.Model(mesh, quasi), "P48, SVK, 4x4x8 rule")
+    for name in ("P48", "P48ans-eas"):
+        row(f"{name}, Neo-Hooke", ancf.Model(mesh, rubber, element=name), f"{name}, SVK")
+        row(f"{name}, Mooney-Rivlin", ancf.Model(mesh, mr, element=name), f"{name}, SVK")
+    index = {r["case"]: r for r in rows}
     for r in rows:
-        r["force_ratio_to_P48"] = r["force_s"] / base["force_s"]
-        r["tangent_ratio_to_P48"] = r["force_tangent_s"] / base["force_tangent_s"]
+        ref = index[r["against"]]
+        r["force_ratio"] = r["force_s"] / ref["force_s"]
+        r["force_tangent_ratio"] = r["force_tangent_s"] / ref["force_tangent_s"]
     os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
     with open(args.json, "w") as fh:
-        json.dump({"rows": rows}, fh, indent=2)
-    print(f"| variant | kernel | F_e [s] | F_e + K_t [s] | x P48 (F_e) | x P48 (F_e + K_t) |  ({mesh.n_elements} elements)")
+        json.dump({"elements": mesh.n_elements, "rows": rows}, fh, indent=2)
+    print(f"{mesh.n_elements} elements")
+    print("| case | points | point laws | kernel | F_e [s] | F_e + K_t [s] | against | x (F_e) | x (F_e + K_t) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['element']} | {r['kernel']} | {r['force_s']:.4f} | {r['force_tangent_s']:.4f} | "
-              f"{r['force_ratio_to_P48']:.1f} | {r['tangent_ratio_to_P48']:.1f} |")
+        print(f"| {r['case']} | {r['points']} | {r['point_laws']} | {r['kernel']} | {r['force_s']:.4f} | "
+              f"{r['force_tangent_s']:.4f} | {r['against']} | {r['force_ratio']:.2f} | {r['force_tangent_ratio']:.2f} |")
     return 0
 
 
