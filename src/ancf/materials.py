@@ -535,3 +535,59 @@ class MaterialMap:
     def __repr__(self):
         return f"MaterialMap({len(self.index)} elements, {len(self.laws)} laws)"
 
+
+# -- laws from case-file tables ---------------------------------------------------------------------
+LAWS = ("svk", "orthotropic", "neo-hooke", "mooney-rivlin", "laminate")
+
+
+def law_from_table(t, named=None, where="[material]", _seen=()):
+    """The law of a case-file material table (keys as in docs/case-reference.md): ``law`` =
+    "svk" (E, nu, rho, k_s), "orthotropic" (E, nu, G as three numbers each, rho, k_s),
+    "neo-hooke" (E, nu, rho), "mooney-rivlin" (c10, c01, kappa, rho) or "laminate" (plies:
+    tables with ``material``, a name of ``named``, ``thickness`` [m] and ``angle`` [deg]).
+    ``named``: name -> table of the [materials.NAME] tables. Raises MaterialError naming the key."""
+    named = named or {}
+    law = t.get("law") or "svk"
+
+    def need(*keys):
+        for k in keys:
+            if t.get(k) is None:
+                raise MaterialError(f"{where}: law = {law!r} needs key {k!r}")
+        return [t[k] for k in keys]
+
+    def scalar(k):
+        if isinstance(t.get(k), list):
+            raise MaterialError(f"{where} {k} = {t[k]!r}: law = {law!r} takes one number")
+        return t[k]
+    rho = 0.0 if t.get("rho") is None else t["rho"]
+    k_s = 1.0 if t.get("k_s") is None else t["k_s"]
+    if law == "svk":
+        need("E", "nu")
+        return Material(scalar("E"), scalar("nu"), rho, k_s)
+    if law == "orthotropic":
+        E, nu, G = need("E", "nu", "G")
+        return Orthotropic(E, nu, G, rho, k_s)
+    if law == "neo-hooke":
+        need("E", "nu")
+        return NeoHookean(scalar("E"), scalar("nu"), rho)
+    if law == "mooney-rivlin":
+        return MooneyRivlin(*need("c10", "c01", "kappa"), rho)
+    if law == "laminate":
+        if t.get("rho") is not None:
+            raise MaterialError(f"{where} rho: a laminate takes the densities of its plies' materials")
+        plies = []
+        for i, p in enumerate(need("plies")[0]):
+            w = f"{where} plies[{i}]"
+            if not isinstance(p, dict) or set(p) - {"material", "thickness", "angle"} or "material" not in p \
+                    or "thickness" not in p:
+                raise MaterialError(f"{w} = {p!r}: expected {{material = NAME, thickness = ..., angle = ...}}")
+            name = p["material"]
+            if name not in named:
+                raise MaterialError(f"{w} material = {name!r}: no [materials.{name}] table "
+                                    f"(defined: {', '.join(sorted(named)) or 'none'})")
+            if name in _seen:
+                raise MaterialError(f"{w} material = {name!r}: a laminate cannot contain itself")
+            ply_law = law_from_table(named[name], named, f"[materials.{name}]", _seen + (name,))
+            plies.append(Ply(ply_law, p["thickness"], p.get("angle", 0.0)))
+        return Laminate(plies)
+    raise MaterialError(f"{where} law = {law!r}: expected one of {', '.join(LAWS)}")

@@ -5,7 +5,7 @@ import os
 import numpy as np
 
 from ..errors import AncfError, CaseError
-from ..materials import Material
+from ..materials import Regions, law_from_table
 from ..mesh import cylindrical_panel, quad_mesh, rectangle
 from ..model import Model
 from .predicate import compile_predicate
@@ -57,10 +57,9 @@ def build_model(case):
         raise CaseError(f"{src}: {exc}") from None
     except AncfError as exc:
         raise CaseError(f"{src}: [geometry]: {exc}") from None
-    m = case["material"]
     el = case["element"]
     try:
-        model = Model(mesh, Material(m["E"], m["nu"], m["rho"], m["k_s"]), element=el["name"], order=el["order"])
+        model = Model(mesh, build_material(case), element=el["name"], order=el["order"])
     except (AncfError, ValueError) as exc:
         raise CaseError(f"{src}: [element]: {exc}") from None
     for i, con in enumerate(case["constraints"]):
@@ -90,6 +89,19 @@ def build_model(case):
         except AncfError as exc:
             raise CaseError(f"{src}: [[constraints]]: {exc}") from None
     return model, points
+
+
+def build_material(case):
+    """The law of [material], or Regions of the [[regions]] laws with [material] the default."""
+    named = case.get("materials", {})
+    m = dict(case["material"])
+    if m.get("law") == "laminate":
+        m["rho"] = None  # the plies' densities (validate() put their mean in [material] rho)
+    default = law_from_table(m, named)
+    if not case.get("regions"):
+        return default
+    laws = {k: law_from_table(named[k], named, f"[materials.{k}]") for k in {r["material"] for r in case["regions"]}}
+    return Regions(*[(compile_predicate(r["where"]), laws[r["material"]]) for r in case["regions"]], default=default)
 
 
 def _add_load(model, mesh, load):

@@ -13,6 +13,7 @@ from ..errors import CaseError
 NUMBER, INTEGER, STRING, BOOL, VECTOR3, NAMES, MATRIX, INTLIST = (
     "number", "integer", "string", "boolean", "3 numbers", "list of names", "list of lists of numbers",
     "list of integers")
+NUMBER_OR_3, TABLES = "number or 3 numbers", "list of tables"
 
 # section -> list of (key, type, default or REQUIRED, description, choices)
 REQUIRED = object()
@@ -36,10 +37,21 @@ SECTIONS = {
         ("name", STRING, "P48", "element variant (see `ancf.element_names()`)", "registry"),
         ("order", INTLIST, [4, 4, 2], "Gauss points (n_xi, n_eta, n_zeta) for forces and tangent", None),
     ],
-    "material": [
-        ("E", NUMBER, REQUIRED, "Young's modulus [Pa], > 0", None),
-        ("nu", NUMBER, REQUIRED, "Poisson's ratio, in (-1, 0.5)", None),
-        ("rho", NUMBER, 0.0, "density [kg/m^3], >= 0 (> 0 for modal and dynamic analyses)", None),
+    "material": [  # also the spec of every [materials.NAME] table (docs/materials.md)
+        ("law", STRING, "svk", "material law (svk: isotropic St. Venant-Kirchhoff)", ("svk", "orthotropic",
+                                                                                   "neo-hooke", "mooney-rivlin",
+                                                                                   "laminate")),
+        ("E", NUMBER_OR_3, None, "Young's modulus [Pa], > 0 (svk, neo-hooke); orthotropic: (E1, E2, E3)", None),
+        ("nu", NUMBER_OR_3, None, "Poisson's ratio, in (-1, 0.5) (svk, neo-hooke); orthotropic: (nu12, nu13, nu23)",
+         None),
+        ("G", VECTOR3, None, "orthotropic: shear moduli (G12, G13, G23) [Pa]", None),
+        ("c10", NUMBER, None, "mooney-rivlin: c10 [Pa]", None),
+        ("c01", NUMBER, None, "mooney-rivlin: c01 [Pa]", None),
+        ("kappa", NUMBER, None, "mooney-rivlin: bulk modulus [Pa]", None),
+        ("plies", TABLES, None, "laminate: plies bottom to top, {material = NAME of [materials.NAME], "
+         "thickness [m], angle [deg] from r_x}", None),
+        ("rho", NUMBER, None, "density [kg/m^3], >= 0, default 0 (> 0 for modal and dynamic analyses; a laminate "
+         "takes its plies')", None),
         ("k_s", NUMBER, 1.0, "shear correction factor (plane-stress law)", None),
     ],
     "analysis": [
@@ -63,7 +75,11 @@ SECTIONS = {
         ("every", INTEGER, 10, "dynamic: write every n-th step to VTK", None),
     ],
 }
-# list sections: [[constraints]] and [[loads]]
+# list sections: [[constraints]], [[loads]], [[regions]]; [materials.NAME] tables as [material]
+REGION = [
+    ("where", STRING, REQUIRED, "elements whose reference centre satisfies this predicate on x, y, z", None),
+    ("material", STRING, REQUIRED, "the NAME of a [materials.NAME] table (elements in no region: [material])", None),
+]
 CONSTRAINT = [
     ("edge", STRING, None, "select the nodes of a bounding-box edge", ("x0", "x1", "y0", "y1")),
     ("nodes", INTLIST, None, "select nodes by index", None),
@@ -99,6 +115,10 @@ def _type_ok(kind, v):
         return isinstance(v, list) and len(v) == 3 and all(_type_ok(NUMBER, x) for x in v)
     if kind == NAMES:
         return (isinstance(v, str) or (isinstance(v, list) and v and all(isinstance(x, str) for x in v)))
+    if kind == NUMBER_OR_3:
+        return _type_ok(NUMBER, v) or _type_ok(VECTOR3, v)
+    if kind == TABLES:
+        return isinstance(v, list) and all(isinstance(x, dict) for x in v)
     if kind == MATRIX:
         return isinstance(v, list) and all(isinstance(r, list) and all(_type_ok(NUMBER, x) for x in r) for r in v)
     if kind.startswith(INTLIST):
@@ -152,7 +172,7 @@ def validate(data, source="<case>"):
     c = _Checker(source)
     if not isinstance(data, dict):
         c.fail("document", "expected TOML tables")
-    known = set(SECTIONS) | {"constraints", "loads", "title"}
+    known = set(SECTIONS) | {"constraints", "loads", "title", "materials", "regions"}
     for key in data:
         if key not in known:
             c.fail(f"[{key}]", f"unknown section; expected {', '.join(sorted(known))}")
@@ -165,7 +185,7 @@ def validate(data, source="<case>"):
     for sec, spec in SECTIONS.items():
         case[sec] = c.table(data.get(sec, {}), spec, f"[{sec}]")
     _check_geometry(c, case["geometry"])
-    _check_material(c, case["material"])
+    _check_materials(c, case, data)
     _check_analysis(c, case["analysis"], case["material"])
     el = case["element"]
     if len(el["order"]) != 3 or min(el["order"]) < 1:
@@ -239,12 +259,36 @@ def _check_geometry(c, g):
                 c.fail(f"[geometry] elements[{i}] = {row!r}", f"expected 4 node indices in 0..{n - 1}")
 
 
-def _check_material(c, m):
-    from ..materials import Material
-    try:
-        Material(m["E"], m["nu"], m["rho"], m["k_s"])
-    except ValueError as exc:
-        c.fail("[material]", str(exc))
+def _check_materials(c, case, data):
+    """[material], the named [materials.NAME] tables and [[regions]]; every law is built once
+    here (errors name the table and key); an unset [material] rho becomes the law's density."""
+    from ..errors import MaterialError
+    from ..materials import law_from_table
+    named = data.get("materials", {})
+    if not isinstance(named, dict):
+        c.fail("[materials]", "expected tables [materials.NAME]")
+    case["materials"] = {k: c.table(v, SECTIONS["material"], f"[materials.{k}]") for k, v in named.items()}
+    raw = data.get("regions", [])
+    if not isinstance(raw, list):
+        c.fail("[[regions]]", "expected an array of tables")
+    case["regions"] = [c.table(r, REGION, f"[[regions]] #{i + 1}") for i, r in enumerate(raw)]
+    from .predicate import compile_predicate
+    for i, r in enumerate(case["regions"]):
+        if r["material"] not in case["materials"]:
+            c.fail(f"[[regions]] #{i + 1} material = {r['material']!r}", "no such [materials.NAME] table")
+        try:
+            compile_predicate(r["where"])
+        except ValueError as exc:
+            c.fail(f"[[regions]] #{i + 1} where = {r['where']!r}", str(exc))
+    used = [("[material]", case["material"])] + [(f"[materials.{r['material']}]", case["materials"][r["material"]])
+                                                 for r in case["regions"]]
+    for where, t in used:
+        try:
+            rho = law_from_table(t, case["materials"], where).rho
+        except MaterialError as exc:
+            c.fail(where, str(exc))
+        if t is case["material"] and t["rho"] is None:
+            t["rho"] = rho  # 0, or a laminate's mean ply density
 
 
 def _check_analysis(c, a, m):
@@ -288,7 +332,9 @@ def reference_markdown():
     """The case-file reference, generated from this schema."""
     lines = ["# Case-file reference", "",
              "Generated from `ancf.case.schema`; `tests/test_docs.py` keeps this page equal to it.", "",
-             "A case file is TOML with the tables below; `[[constraints]]` and `[[loads]]` may repeat.", ""]
+             "A case file is TOML with the tables below; `[[constraints]]` and `[[loads]]` may repeat.",
+             "Named materials `[materials.NAME]` (for laminate plies and `[[regions]]`) take the keys of "
+             "`[material]` (docs/materials.md).", ""]
 
     def table(title, spec):
         lines.extend([f"## {title}", "", "| key | type | default | meaning |", "|---|---|---|---|"])
@@ -306,4 +352,5 @@ def reference_markdown():
         table(f"[{sec}]", spec)
     table("[[constraints]]", CONSTRAINT)
     table("[[loads]]", LOAD)
+    table("[[regions]]", REGION)
     return "\n".join(lines)
