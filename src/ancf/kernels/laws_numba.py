@@ -33,9 +33,9 @@ def _expm1_minus_x(x):
 
 
 @nb.njit(fastmath={"contract"})
-def hyperelastic_point(code, p0, p1, p2, E, S, C, L):
-    """psi, S and dS/dE (into S, C) of a hyperelastic law (NEO_HOOKE: mu, lambda; MOONEY_RIVLIN:
-    c10, c01, kappa) at strain E; L is scratch (SCRATCH). Non-finite for det C <= 0."""
+def hyperelastic_point(code, p0, p1, p2, E, S, C, L, tangent=True):
+    """psi, S and (``tangent``) dS/dE (into S, C) of a hyperelastic law (NEO_HOOKE: mu, lambda;
+    MOONEY_RIVLIN: c10, c01, kappa) at strain E; L is scratch (SCRATCH). Non-finite for det C <= 0."""
     pairs = _PAIRS
     for I in range(6):  # tensor E at L[18 + 3 i + j]
         i, j = pairs[I, 0], pairs[I, 1]
@@ -115,6 +115,8 @@ def hyperelastic_point(code, p0, p1, p2, E, S, C, L):
         for k in range(3):
             acc += L[3 * i + k] * L[27 + 3 * k + j]
         S[I] = acc
+    if not tangent:
+        return psi
     g = J2WJJ + JWJ
     for I in range(6):
         a, b_ = pairs[I, 0], pairs[I, 1]
@@ -137,20 +139,23 @@ def hyperelastic_point(code, p0, p1, p2, E, S, C, L):
 
 
 @nb.njit(inline="always")
-def law_point(code, Dt, P, k, E, S, C, L):
-    """Stress at strain E into S and the tangent into C (6, 6) for row k of the point laws;
-    returns psi. Code 0 (linear): S = D E, C = D, psi = E . S / 2; others: from C = 2E + I."""
+def law_point(code, Dt, P, k, E, S, C, L, tangent=True):
+    """Stress at strain E into S and (``tangent``) the tangent into C (6, 6) for row k of the
+    point laws; returns psi. Code 0 (linear): S = D E, C = D, psi = E . S / 2; others: from
+    C = 2E + I."""
     if code != 0:
-        return hyperelastic_point(code, P[k, 0], P[k, 1], P[k, 2], E, S, C, L)
+        return hyperelastic_point(code, P[k, 0], P[k, 1], P[k, 2], E, S, C, L, tangent)
     psi = 0.0
     for I in range(6):
         acc = 0.0
         for J in range(6):
-            d = Dt[k, I, J]
-            acc += d * E[J]
-            C[I, J] = d
+            acc += Dt[k, I, J] * E[J]
         S[I] = acc
         psi += acc * E[I]
+    if tangent:
+        for I in range(6):
+            for J in range(6):
+                C[I, J] = Dt[k, I, J]
     return 0.5 * psi
 
 
@@ -161,7 +166,7 @@ def discrete_gradient(code, Dt, P, k, Ea, Eb, S, C, L, Em):
     S_mid . dE) dE / |dE|^2 where |dE| > DG_THRESHOLD."""
     for I in range(6):
         Em[I] = 0.5 * (Ea[I] + Eb[I])
-    law_point(code, Dt, P, k, Em, S, C, L)
+    law_point(code, Dt, P, k, Em, S, C, L, False)
     if code == 0:
         return
     n2 = 0.0
@@ -174,8 +179,8 @@ def discrete_gradient(code, Dt, P, k, Ea, Eb, S, C, L, Em):
         return
     for I in range(6):  # keep S_mid in Em while the end states use S's scratch in L
         L[36 + I] = S[I]
-    psi_b = law_point(code, Dt, P, k, Eb, S, C, L)
-    psi_a = law_point(code, Dt, P, k, Ea, S, C, L)
+    psi_b = law_point(code, Dt, P, k, Eb, S, C, L, False)
+    psi_a = law_point(code, Dt, P, k, Ea, S, C, L, False)
     corr = (psi_b - psi_a - sd) / n2
     for I in range(6):
         S[I] = L[36 + I] + corr * (Eb[I] - Ea[I])

@@ -163,7 +163,7 @@ def _integrate_point(el, q, E, dE, dV, index, code, Dt, P, tangent, f, K, W, S, 
     tangent dS/dE in C and C dE w in CA."""
     w = dV[el, q]
     k = index[el, q]
-    psi = law_point(code[k], Dt, P, k, E, S, C, L)
+    psi = law_point(code[k], Dt, P, k, E, S, C, L, tangent)
     W[el] += psi * w
     for I in range(6):
         S[I] *= w
@@ -191,7 +191,7 @@ def _response(s0, s1, s2, s3, u, dV, index, code, Dt, P, tangent, f, K, W):
         E = np.empty(6)
         dE = np.empty((6, 48))
         S = np.empty(6)
-        C = np.empty((6, 6))
+        C = np.empty((6, 6))  # fixed shapes: shapes chosen at run time halve the speed (measured)
         CA = np.empty((6, 48))
         L = np.empty(SCRATCH)
         Kg = np.zeros((16, 16))
@@ -311,7 +311,7 @@ def _stresses(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, E
         for q in range(nq):
             for I in range(6):
                 E[I] = Eall[q, I]
-            law_point(code[index[el, q]], Dt, P, index[el, q], E, S, C, L)
+            law_point(code[index[el, q]], Dt, P, index[el, q], E, S, C, L, False)
             for I in range(6):
                 E_out[el, q, I] = E[I]
                 S_out[el, q, I] = S[I]

@@ -100,7 +100,7 @@ MAX_STAGES = 4
 Skip = namedtuple("Skip", ["unused"])  # an empty stage slot
 
 
-register_stage(Skip, lambda d, nq: np.empty(1), lambda d, el, u, ws: None,
+register_stage(Skip, lambda d, nq: d.unused, lambda d, el, u, ws: None,  # never written: no allocation
                lambda d, el, q, u, ws, E, dE: None, lambda d, el, q, S_w, ws, Kg: None, lambda d, el, ws, Kg: None)
 
 
