@@ -12,10 +12,10 @@ Build a mesh, pick an element and a material, constrain, load, solve:
 True
 """
 from . import postprocess
-from .elements import ElementVariant, element_names, get_element
+from .elements import ElementSet, ElementVariant, element_names, get_element
 from .errors import (AncfError, CaseError, ConstraintError, ConvergenceError, InputError, InstabilityError,
                      LoadError, MaterialError, MeshError, SolverError, StabilityWarning)
-from .materials import Material
+from .materials import Laminate, Material, MooneyRivlin, NeoHookean, Orthotropic, Ply, Regions
 from .mesh import Mesh, cylindrical_panel, quad_mesh, rectangle
 from .model import Model
 from .multibody import GROUND, RigidBody, join_meshes, place_mesh
@@ -23,8 +23,9 @@ from .multibody import GROUND, RigidBody, join_meshes, place_mesh
 __version__ = "0.1.0"
 
 __all__ = [
-    "AncfError", "CaseError", "ConstraintError", "ConvergenceError", "ElementVariant", "GROUND", "InputError",
-    "InstabilityError", "LoadError", "Material", "MaterialError", "Mesh", "MeshError", "Model", "RigidBody",
-    "SolverError", "StabilityWarning", "cylindrical_panel", "element_names", "get_element", "join_meshes",
-    "place_mesh", "postprocess", "quad_mesh", "rectangle",
+    "AncfError", "CaseError", "ConstraintError", "ConvergenceError", "ElementSet", "ElementVariant", "GROUND",
+    "InputError", "InstabilityError", "Laminate", "LoadError", "Material", "MaterialError", "Mesh", "MeshError",
+    "Model", "MooneyRivlin", "NeoHookean", "Orthotropic", "Ply", "Regions", "RigidBody", "SolverError",
+    "StabilityWarning", "cylindrical_panel", "element_names", "get_element", "join_meshes", "place_mesh",
+    "postprocess", "quad_mesh", "rectangle",
 ]

@@ -23,7 +23,6 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
                       "(Debian: apt-get install python3-petsc4py python3-mpi4py)") from exc
 
 from .assembly import DofMap, element_blocks, node_pairs
-from .basis import Tables
 from .constraints import Reduction
 from .errors import InputError, SolverError
 from .solvers.system import Counters, System, Terms, prescribed_values
@@ -40,7 +39,7 @@ def size():
 class DistributedSystem(System):
     """The free-coordinate system of a model, assembled in parallel by element partition.
 
-    Each rank holds the quadrature tables of its own elements only, in blocks of
+    Each rank binds its own elements only (tables, variant data, materials), in blocks of
     ``ancf.assembly.BLOCK`` (kept when the rank has at most ``keep_tables`` elements, else rebuilt
     block by block at every assembly, so memory stays bounded for millions of coordinates), and
     the matrix rows of a contiguous share of the free coordinates, preallocated exactly.
@@ -110,19 +109,18 @@ class DistributedSystem(System):
             vecs.append(v)
         self.A.setNearNullSpace(PETSc.NullSpace().create(vectors=vecs, comm=PETSc.COMM_WORLD))
 
-    def block_tables(self):
-        """(block number, element indices, Tables, variant data) of this rank's elements."""
+    def block_sets(self):
+        """(block number, element indices, ElementSet) of this rank's elements: each rank binds
+        its own elements (tables, variant data and the material at every point)."""
         model = self.model
         for i, idx in enumerate(self.blocks):
             if self._tables is not None and i in self._tables:
-                t, data = self._tables[i]
+                s = self._tables[i]
             else:
-                sub = model.mesh.subset(idx)
-                t = Tables(sub, model.order)
-                data = model.element.prepare(sub, t)
+                s = model.element_set_of(idx)
                 if self._tables is not None:
-                    self._tables[i] = (t, data)
-            yield i, idx, t, data
+                    self._tables[i] = s
+            yield i, idx, s
 
     def add_block(self, A, i, idx, K_el=None, K16=None):
         """Add block i's element matrices (e, 48, 48), or K16 (e, 16, 16) acting as K16 (x) I_3:
@@ -147,9 +145,9 @@ class DistributedSystem(System):
         model = self.model
         e = np.asarray(e)
         F_local = np.zeros(model.n_dof)
-        for i, idx, t, data in self.block_tables():
+        for i, idx, s in self.block_sets():
             dofs = model.dofmap.dofs[idx]
-            f, K, _ = model.element.response(t, e[dofs].reshape(-1, 16, 3), model.D, tangent, data)
+            f, K, _ = s.response(e[dofs].reshape(-1, 16, 3), tangent)
             if tangent:
                 if scale != 1.0:
                     K *= scale
@@ -171,10 +169,9 @@ class DistributedSystem(System):
         e_a, e_b = np.asarray(e_a), np.asarray(e_b)
         self.counters.residuals += 1
         F_local = np.zeros(model.n_dof)
-        for _, idx, t, data in self.block_tables():
+        for _, idx, s in self.block_sets():
             dofs = model.dofmap.dofs[idx]
-            f = model.element.algorithmic_forces(t, e_a[dofs].reshape(-1, 16, 3), e_b[dofs].reshape(-1, 16, 3),
-                                                 model.D, data)
+            f = s.algorithmic_forces(e_a[dofs].reshape(-1, 16, 3), e_b[dofs].reshape(-1, 16, 3))
             F_local += np.bincount(dofs.ravel(), weights=np.asarray(f).ravel(), minlength=model.n_dof)
         F = np.empty_like(F_local)
         MPI.COMM_WORLD.Allreduce(F_local, F, op=MPI.SUM)
@@ -312,10 +309,10 @@ def _assemble_mass(dist):
     """Distributed consistent mass matrix of the free coordinates (Eq. 17), element partition."""
     model = dist.model
     M = dist.new_matrix()
-    for i, idx, t, _ in dist.block_tables():
+    for i, idx, s in dist.block_sets():
         if model.mass_order != model.order:  # the mass rule differs from the force rule
-            t = Tables(model.mesh.subset(idx), model.mass_order)
-        dist.add_block(M, i, idx, K16=model.element_mass(t))
+            s = model.element_set_of(idx, mass=True)
+        dist.add_block(M, i, idx, K16=s.mass())
     M.assemblyBegin()
     M.assemblyEnd()
     return M
