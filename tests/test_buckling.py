@@ -35,14 +35,20 @@ def test_simply_supported_square_plate_under_uniaxial_compression():
 
 
 def test_k_sigma_is_exact_for_the_quadratic_tangent():
-    """For Green-strain elements the tangent is quadratic in e, so the central difference
-    that defines K_sigma does not depend on its step: load factors equal to 1e-9 for steps of
-    1e-4 and 1e-1 of the model size, with every element variant."""
+    """For strains quadratic in e (Green strain and its tied interpolations) the tangent is
+    quadratic in e, so the central difference that defines K_sigma does not depend on its step:
+    load factors equal to 1e-9 for steps of 1e-4 and 1e-1 of the model size. P48ans-eas's
+    bending at the nodal fibre length is not quadratic: there the difference is O(step^2), and
+    the default step of 1e-4 agrees with 1e-3 to 1e-8."""
+    quadratic = [name for name in ancf.element_names() if ancf.get_element(name).strain.quadratic]
+    assert "P48" in quadratic and "P48ans-eas" not in quadratic
     for element in ancf.element_names():
         model, Ncr = pb.ss_plate(2, element=element)
         a = model.solve_buckling(k=2, step=1e-4).load_factors
-        b = model.solve_buckling(k=2, step=1e-1).load_factors
-        np.testing.assert_allclose(a, b, rtol=1e-9)
+        if element in quadratic:
+            np.testing.assert_allclose(a, model.solve_buckling(k=2, step=1e-1).load_factors, rtol=1e-9)
+        else:
+            np.testing.assert_allclose(a, model.solve_buckling(k=2, step=1e-3).load_factors, rtol=1e-8)
 
 
 def test_prestressed_state_gives_the_same_critical_load():

@@ -26,16 +26,16 @@ def _python_blocks(name):
 
 def test_readme_first_model_rolls_the_strip_into_a_circle(capsys):
     """The README's snippet as written: the tip comes back to the clamp, displacement (-L, 0, 0),
-    within the 0.05 % of L the README states."""
+    within the 0.2 % of L the README states."""
     import numpy as np
     ns = {}
     exec(compile(_python_blocks("README.md")[0], "README.md", "exec"), ns)
     u = ns["result"].displacement(ns["mesh"].edge("x1")[0])
-    assert np.linalg.norm(u - [-ns["L"], 0.0, 0.0]) < 5e-4 * ns["L"]
+    assert np.linalg.norm(u - [-ns["L"], 0.0, 0.0]) < 2e-3 * ns["L"]
     assert "StaticResult(12 load steps" in capsys.readouterr().out
     with open(os.path.join(ROOT, "README.md"), encoding="utf-8") as fh:
         text = fh.read()
-    assert "(-1, 0, 0) m" in text and "within 0.05 % of L" in text
+    assert "(-1, 0, 0) m" in text and "within 0.2 % of L" in text
 
 
 @pytest.mark.slow

@@ -237,11 +237,10 @@ def test_ply_angle_on_a_curved_reference_is_measured_along_the_arc():
 
 
 @pytest.mark.parametrize("element, law", [("P48", ancf.NeoHookean(2e7, 0.3)), ("P48ans", ancf.MooneyRivlin(3e6, 1e6, 5e7)),
-                                          ("P48ans-eas", ancf.Material(2e7, 0.3)),
+                                          ("P48ps", ancf.Material(2e7, 0.3)),
                                           ("P48", LAWS["laminate 0/90/45"])], ids=str)
 def test_discrete_gradient_gives_the_exact_energy_increment(element, law):
-    """F_d . (e_b - e_a) = W(e_b) - W(e_a) to round-off: any law with a strain quadratic in e,
-    and a linear law with the condensed enhanced strain."""
+    """F_d . (e_b - e_a) = W(e_b) - W(e_a) to round-off: any law with a strain quadratic in e."""
     model = ancf.Model(distorted_2x2(0.01), law, element=element)
     ea, eb = random_deformation(model, 0.02, seed=1), random_deformation(model, 0.02, seed=2)
     F = model.algorithmic_forces(ea, eb)
@@ -249,10 +248,12 @@ def test_discrete_gradient_gives_the_exact_energy_increment(element, law):
     assert F @ (eb - ea) == pytest.approx(dW, rel=1e-10)
 
 
-def test_discrete_gradient_with_a_hyperelastic_enhanced_strain_is_third_order():
-    """P48ans-eas with Neo-Hooke: the energy error of the discrete gradient falls as the cube of
-    the step (not exact; docs/materials.md)."""
-    model = ancf.Model(distorted_2x2(0.01), ancf.NeoHookean(2e7, 0.3), element="P48ans-eas")
+@pytest.mark.parametrize("law", [ancf.NeoHookean(2e7, 0.3), ancf.Material(2e7, 0.3)], ids=repr)
+def test_discrete_gradient_of_p48ans_eas_is_third_order(law):
+    """P48ans-eas (its bending strain at the nodal fibre length is not quadratic in e; with
+    Neo-Hooke also the enhanced parameters): the energy error of the discrete gradient falls as
+    the cube of the step (not exact; docs/materials.md)."""
+    model = ancf.Model(distorted_2x2(0.01), law, element="P48ans-eas")
     ea = random_deformation(model, 0.02, seed=1)
     d = random_deformation(model, 0.02, seed=2) - model.e0
     err = []

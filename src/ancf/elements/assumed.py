@@ -8,20 +8,24 @@ strain as P48 (large deformation), and the covariant components are transformed 
 frame at each quadrature point, as MITC elements do. It is free of shear locking (the deflection
 of a thin plate does not depend on H/L) and has no spurious zero-energy modes.
 
-``P48ans-eas``: P48ans plus an enhanced thickness strain E_zz + zeta (a1 + a2 xi + a3 eta +
+``P48ans-eas``: the Green strain with the director-consistent thickness kinematics of
+:mod:`ancf.elements.director` (thickness strain tied at the nodes, bending at the nodal fibre
+length, mid-surface shear tied as in P48ans), plus an enhanced thickness strain E_zz + zeta (a1 + a2 xi + a3 eta +
 a4 xi eta) whose four internal parameters are condensed per element (Buechter, Ramm & Roehl
 1994) by the integration stage: in one step for a linear law, by a local Newton iteration for
 the others, so the element stays a pure function F_e(e). The linear-in-thickness E_zz removes
 Poisson thickness locking while keeping full 3D elasticity.
 
 Both are strain treatments (:mod:`ancf.elements.strains`): P48ans = Green strain + assumed
-shear, P48ans-eas = P48ans + enhanced thickness strain; any material law combines with them.
+shear, P48ans-eas = Green strain + director kinematics + enhanced thickness strain; any material
+law combines with them.
 """
 import numpy as np
 
 from .. import kinematics as kin
 from ..basis import Tables, det3, inv3
 from .base import ElementVariant
+from .director import DirectorKinematics
 from .strains import NO_STAGE, GreenStrain, StrainPart, StrainTreatment
 
 _TIE_ALONG = (-1.0, 0.0, 1.0)  # nodes and edge midpoint along the edge direction
@@ -175,6 +179,8 @@ class P48ans(ElementVariant):
 
 class P48ansEAS(ElementVariant):
     name = "P48ans-eas"
-    description = "P48ans + enhanced linear-in-thickness E_zz (4 condensed parameters): no shear or thickness locking"
-    strain = P48ans.strain + EnhancedThickness()
+    description = ("director-consistent thickness kinematics (E_zz tied at the nodes, bending at the nodal fibre "
+                   "length, tied mid-surface shear) + enhanced linear-in-thickness E_zz: no shear, thickness or "
+                   "curvature-thickness locking")
+    strain = StrainTreatment(GreenStrain(), DirectorKinematics(), EnhancedThickness())
     kernel = "compiled"

@@ -402,6 +402,9 @@ class ElementSet:
         K4 = K.reshape(ne, 16, 3, 16, 3)
         for c in range(3):
             K4[:, :, c, :, c] += Kg
+        Kfull = strain.geometric_full(t, self.data, e_el, S_w)
+        if Kfull is not None:
+            K += Kfull
         if self.n_enhanced:
             # static condensation at the converged parameters: K - K_ea K_aa^-1 K_ae
             Kea = np.einsum("eqIm,qIa->ema", CA, self.Gamma)

@@ -30,6 +30,11 @@ class StrainPart:
         """This part's share of sum_I S_I d^2 E_I / de de per element, (e, 16, 16), or None."""
         return None
 
+    def geometric_full(self, tables, data, u, S_w):
+        """The part of this part's sum_I S_I d^2 E_I / de de that is not of the form
+        K16 (x) I_3 (a strain not quadratic in e), (e, 48, 48); None for none."""
+        return None
+
     def increment(self, tables, data, u, phis, out):
         """Add this part's change of the linearised strain dE/de . phi for every direction phi of
         phis (m, e, 16, 3) to ``out`` (m, e, q, 6); None: not available (the treatment then
@@ -41,6 +46,10 @@ class StrainPart:
         added as E + Gamma alpha with n_a element parameters alpha condensed by the integration
         stage; None for none."""
         return None
+
+    #: whether the strain after this part is quadratic in e (given a quadratic one): the
+    #: tangent is then quadratic in e and all its second variations are of the form K16 (x) I_3
+    quadratic = True
 
     #: compiled form: a function (tables, data) -> stage namedtuple (registered in
     #: ancf.kernels.stages), or NO_STAGE for a part that only contributes enhanced modes
@@ -102,6 +111,11 @@ class StrainTreatment:
         return " + ".join(type(p).__name__ for p in self.parts)
 
     @property
+    def quadratic(self):
+        """Whether the strain is quadratic in e (every part keeps it so)."""
+        return all(p.quadratic for p in self.parts)
+
+    @property
     def has_compiled_form(self):
         return all(p.compiled is not None for p in self.parts)
 
@@ -123,6 +137,16 @@ class StrainTreatment:
         K = None
         for p, d in zip(self.parts, data):
             k = p.geometric(tables, d, u, S_w)
+            if k is not None:
+                K = k if K is None else K + k
+        return K
+
+    def geometric_full(self, tables, data, e_el, S_w):
+        """The parts' full (e, 48, 48) geometric terms (strains not quadratic in e), or None."""
+        u = e_el - tables.e0_el
+        K = None
+        for p, d in zip(self.parts, data):
+            k = p.geometric_full(tables, d, u, S_w)
             if k is not None:
                 K = k if K is None else K + k
         return K

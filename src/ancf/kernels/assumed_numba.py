@@ -100,7 +100,7 @@ def _geometric_point(d, el, q, S_w, ws, Kg):
 
 
 @nb.njit(inline="always")
-def _geometric_element(d, el, ws, Kg):
+def _geometric_element(d, el, ws, Kg, K):
     dSt = d.dSt
     nt = dSt.shape[1]
     o_wt = _offsets(nt)[4]
@@ -117,4 +117,4 @@ def _geometric_element(d, el, ws, Kg):
 register_stage(AssumedShearStage, lambda d, nq: _workspace(d, nq), lambda d, el, u, ws: _element(d, el, u, ws),
                lambda d, el, q, u, ws, E, dE: _point(d, el, q, u, ws, E, dE),
                lambda d, el, q, S_w, ws, Kg: _geometric_point(d, el, q, S_w, ws, Kg),
-               lambda d, el, ws, Kg: _geometric_element(d, el, ws, Kg))
+               lambda d, el, ws, Kg, K: _geometric_element(d, el, ws, Kg, K))

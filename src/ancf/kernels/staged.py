@@ -54,11 +54,11 @@ def _geometric_point(s0, s1, s2, s3, el, q, S_w, w0, w1, w2, w3, Kg):
 
 
 @nb.njit(inline="always")
-def _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg):
-    stage_geometric_element(s0, el, w0, Kg)
-    stage_geometric_element(s1, el, w1, Kg)
-    stage_geometric_element(s2, el, w2, Kg)
-    stage_geometric_element(s3, el, w3, Kg)
+def _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg, K):
+    stage_geometric_element(s0, el, w0, Kg, K)
+    stage_geometric_element(s1, el, w1, Kg, K)
+    stage_geometric_element(s2, el, w2, Kg, K)
+    stage_geometric_element(s3, el, w3, Kg, K)
 
 
 @nb.njit(inline="always")
@@ -201,7 +201,7 @@ def _response(s0, s1, s2, s3, u, dV, index, code, Dt, P, tangent, f, K, W):
             if tangent:
                 _geometric_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, Kg)
         if tangent:
-            _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg)
+            _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg, K)
             finish_tangent(K, Kg, el)
 
 
@@ -263,7 +263,7 @@ def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, 
                     Kaa[a, b] += acc * w
         if not tangent:
             continue
-        _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg)
+        _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg, K)
         X = np.linalg.solve(Kaa, Kea.T.copy())  # static condensation: K - K_ea K_aa^-1 K_ae
         for a in range(48):
             for b in range(a, 48):

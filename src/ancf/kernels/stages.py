@@ -14,7 +14,8 @@ at compile time and cached like any kernel:
   (the first stage sets them, later stages correct them in place);
 - ``geometric_point(d, el, q, S_w, ws, Kg)``: add S_w : d^2E_q/de de to Kg (16, 16; upper
   triangle, acting as Kg (x) I_3), S_w the weighted stress at q;
-- ``geometric_element(d, el, ws, Kg)``: element-level geometric terms after the points.
+- ``geometric_element(d, el, ws, Kg, K)``: element-level geometric terms after the points, into
+  Kg, and (a strain not quadratic in e) full terms into the upper triangle of K[el] (48, 48).
 
 ``u`` is the displacement e_el - e0_el of every element (e, 16, 3). :func:`chain` lists the
 stages of a treatment (at most MAX_STAGES, run in order); the integration stage, the material law and the condensation of
@@ -63,7 +64,7 @@ def stage_geometric_point(d, el, q, S_w, ws, Kg):
     raise NotImplementedError("compiled stage functions run inside numba kernels only")
 
 
-def stage_geometric_element(d, el, ws, Kg):
+def stage_geometric_element(d, el, ws, Kg, K):
     raise NotImplementedError("compiled stage functions run inside numba kernels only")
 
 
@@ -88,7 +89,7 @@ def _ov_geometric_point(d, el, q, S_w, ws, Kg):
 
 
 @overload(stage_geometric_element, inline="always")
-def _ov_geometric_element(d, el, ws, Kg):
+def _ov_geometric_element(d, el, ws, Kg, K):
     return _impl(d, "geometric_element")
 
 
@@ -101,7 +102,7 @@ Skip = namedtuple("Skip", ["unused"])  # an empty stage slot
 
 
 register_stage(Skip, lambda d, nq: d.unused, lambda d, el, u, ws: None,  # never written: no allocation
-               lambda d, el, q, u, ws, E, dE: None, lambda d, el, q, S_w, ws, Kg: None, lambda d, el, ws, Kg: None)
+               lambda d, el, q, u, ws, E, dE: None, lambda d, el, q, S_w, ws, Kg: None, lambda d, el, ws, Kg, K: None)
 
 
 def chain(stages):
@@ -179,11 +180,11 @@ def _green_geometric_point(d, el, q, S_w, ws, Kg):
 
 
 @nb.njit(inline="always")
-def _green_geometric_element(d, el, ws, Kg):
+def _green_geometric_element(d, el, ws, Kg, K):
     return None
 
 
 register_stage(Green, lambda d, nq: _green_workspace(d, nq), lambda d, el, u, ws: _green_element(d, el, u, ws),
                lambda d, el, q, u, ws, E, dE: _green_point(d, el, q, u, ws, E, dE),
                lambda d, el, q, S_w, ws, Kg: _green_geometric_point(d, el, q, S_w, ws, Kg),
-               lambda d, el, ws, Kg: _green_geometric_element(d, el, ws, Kg))
+               lambda d, el, ws, Kg, K: _green_geometric_element(d, el, ws, Kg, K))

@@ -1,0 +1,177 @@
+"""P48ans-eas under large rotation on coarse meshes: the roll-up of a strip by an end moment,
+Mattiasson's elastica, a quarter ring straightened by a moment, against their exact solutions;
+the director-consistent kinematics' exact tangent, compiled = NumPy, rigid-body modes and the
+reference stiffness of a flat plate unchanged by the correction.
+
+The strips are L = 12 (elastica: 10), b = 1, h = 0.1, E = 1.2e6, nu = 0, clamped at x = 0."""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+import ancf
+from ancf.elements.assumed import AssumedShear, EnhancedThickness
+from ancf.elements.director import DirectorKinematics
+from ancf.elements.strains import GreenStrain, StrainTreatment
+
+L, B, H, E = 12.0, 1.0, 0.1, 1.2e6
+EI = E * B * H ** 3 / 12
+
+
+def _strip(nx, length=L):
+    mesh = ancf.rectangle(length, B, nx, 1, H)
+    model = ancf.Model(mesh, ancf.Material(E, 0.0), element="P48ans-eas")
+    model.fix(mesh.edge("x0"), "all")
+    return mesh, model
+
+
+def _tip(mesh, e):
+    return np.mean([e[12 * k:12 * k + 3] for k in mesh.edge("x1")], axis=0)
+
+
+def roll_up_miss(nx, fraction):
+    """Distance of the tip from the exact circle's end, / L, at M = fraction 2 pi EI / L."""
+    mesh, model = _strip(nx)
+    M = fraction * 2 * np.pi * EI / L
+    model.add_end_moment(mesh.edge("x1"), M, (0, -1, 0))
+    r = model.solve_static(steps=max(8, int(24 * fraction)))
+    R = EI / M
+    exact = np.array([R * np.sin(L / R), B / 2, R * (1 - np.cos(L / R))])
+    return np.linalg.norm(_tip(mesh, r.e) - exact) / L
+
+
+@pytest.mark.parametrize("nx, fraction, bound", [(16, 1.0, 0.03), (32, 1.0, 0.01), (16, 0.5, 0.01),
+                                                  (8, 0.5, 0.03)])
+def test_roll_up_on_coarse_meshes(nx, fraction, bound):
+    """The issue's bounds (16 x 1 full circle < 3 % of L, 32 x 1 < 1 %, half circle 16 x 1 < 1 %,
+    8 x 1 < 3 %); measured 0.04, 0.13, 0.04 and 0.08 % (the former element: 20, 1.9, 8 and 21 %).
+    Beyond ~32 x 1 the miss settles at 0.14 % of L: the converged answer of the 3D continuum
+    with this load (128 x 1 and 256 x 1 agree to 1e-6 L), not a discretisation error."""
+    miss = roll_up_miss(nx, fraction)
+    print(f"roll-up {nx} x 1 at {fraction} of the full circle: miss {100 * miss:.3f} % of L")
+    assert miss < bound
+    assert miss < 0.002  # what it does today, with margin
+
+
+def elastica_tip(k):
+    """Tip deflection w / L and shortening u / L of the inextensible cantilever under a dead end
+    force P L^2 / EI = k perpendicular to it: theta'' = -k cos(theta), theta(0) = 0,
+    theta'(1) = 0, by shooting on the end angle."""
+    def shoot(theta_end):
+        # integrate from the tip (s = 1, theta = theta_end, theta' = 0) back to the clamp
+        sol = solve_ivp(lambda s, y: [y[1], -k * np.cos(y[0])], (1.0, 0.0), [theta_end, 0.0], rtol=1e-12,
+                        atol=1e-12, dense_output=True)
+        return sol
+    theta_end = brentq(lambda t: shoot(t).y[0, -1], 1e-6, np.pi / 2 - 1e-9, xtol=1e-14)
+    sol = shoot(theta_end)
+    s = np.linspace(0.0, 1.0, 20001)
+    th = sol.sol(s)[0]
+    w = np.trapezoid(np.sin(th), s) if hasattr(np, "trapezoid") else np.trapz(np.sin(th), s)
+    c = np.trapezoid(np.cos(th), s) if hasattr(np, "trapezoid") else np.trapz(np.cos(th), s)
+    return w, 1.0 - c
+
+
+def test_elastica_reference():
+    """Small load: w / L = k / 3 (linear cantilever); k = 4: Mattiasson's w / L = 0.66996."""
+    assert elastica_tip(1e-4)[0] == pytest.approx(1e-4 / 3, rel=1e-5)
+    assert elastica_tip(4.0)[0] == pytest.approx(0.66996, abs=2e-5)
+
+
+def test_elastica_on_8_elements():
+    """P L^2 / EI = 4, 8 x 1: the tip deflection within 0.5 % and the shortening within 1 % of
+    the elastica (measured -0.26 % / -0.33 %; the former element: -10.5 % / -20.3 %)."""
+    length = 10.0
+    mesh, model = _strip(8, length)
+    P = 4.0 * EI / length ** 2
+    for k in mesh.edge("x1"):
+        model.add_point_force(k, (0, 0, -P / 2))
+    r = model.solve_static(steps=8)
+    d = _tip(mesh, r.e) - _tip(mesh, model.e0)
+    w, u = elastica_tip(4.0)
+    print(f"elastica 8 x 1: w/L {-d[2] / length:.5f} (exact {w:.5f}), u/L {-d[0] / length:.5f} (exact {u:.5f})")
+    assert -d[2] / length == pytest.approx(w, rel=0.005)
+    assert -d[0] / length == pytest.approx(u, rel=0.01)
+
+
+def test_quarter_ring_straightened_by_a_moment_on_8_elements():
+    """A quarter ring R = 10 (curved reference) clamped at one end, M = EI / R at the other:
+    the exact answer is a straight strip along the clamped end's tangent; 8 x 1 elements end
+    within 0.5 % of the arc length (measured 0.26 %; the former element 7.1 %)."""
+    R = 10.0
+    mesh = ancf.cylindrical_panel(R, np.pi / 2, B, 8, 1, H)
+    model = ancf.Model(mesh, ancf.Material(E, 0.0), element="P48ans-eas")
+    model.fix(mesh.edge("x0"), "all")
+    model.add_end_moment(mesh.edge("x1"), EI / R, (0, -1, 0))
+    r = model.solve_static(steps=8)
+    p0 = np.mean([model.e0[12 * k:12 * k + 3] for k in mesh.edge("x0")], axis=0)
+    t0 = np.array([np.cos(-np.pi / 4), 0.0, -np.sin(-np.pi / 4)])  # tangent at the clamped end
+    exact = p0 + R * np.pi / 2 * t0
+    miss = np.linalg.norm(_tip(mesh, r.e) - exact) / (R * np.pi / 2)
+    print(f"quarter ring 8 x 1: miss {100 * miss:.3f} % of the arc")
+    assert miss < 0.005
+
+
+# -- the element itself ---------------------------------------------------------------------------
+def _fd_tangent(s, e, h=1e-6):
+    n = len(e)
+    flat = e.reshape(n, 48)
+    K = np.zeros((n, 48, 48))
+    for j in range(48):
+        ep, em = flat.copy(), flat.copy()
+        ep[:, j] += h
+        em[:, j] -= h
+        K[:, :, j] = (s.response(ep.reshape(e.shape), False)[0]
+                      - s.response(em.reshape(e.shape), False)[0]).reshape(n, 48) / (2 * h)
+    return K
+
+
+MESHES = {
+    "distorted": lambda: ancf.quad_mesh(np.array([[0, 0, 0], [1.1, 0.1, 0], [1.0, 1.0, 0], [-0.1, 0.9, 0.0]]),
+                                        np.array([[0, 1, 2, 3]]), 0.08),
+    "curved": lambda: ancf.cylindrical_panel(2.0, 1.0, 1.0, 2, 2, 0.05),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(MESHES))
+def test_tangent_is_exact_and_compiled_equals_numpy(kind, monkeypatch):
+    """At a large random state: the tangent against central differences of the forces, the
+    forces against central differences of the energy (1e-7), symmetry, and the compiled
+    kernel equal to the NumPy one (1e-12)."""
+    mesh = MESHES[kind]()
+    model = ancf.Model(mesh, ancf.Material(1e6, 0.3), element="P48ans-eas")
+    s = model.element_set
+    assert s.kernel == "compiled"
+    rng = np.random.default_rng(3)
+    e = model.dofmap.gather(model.e0 + 0.05 * rng.standard_normal(model.n_dof))
+    f, K, W = s.response(e, True)
+    f_np, K_np, W_np = s._response_numpy(e, True)
+    assert np.abs(f - f_np).max() <= 1e-12 * np.abs(f).max()
+    assert np.abs(K - K_np).max() <= 1e-12 * np.abs(K).max()
+    assert np.abs(K - np.swapaxes(K, 1, 2)).max() <= 1e-13 * np.abs(K).max()
+    Kfd = _fd_tangent(s, e)
+    assert np.abs(K - Kfd).max() <= 1e-7 * np.abs(K).max()
+
+
+def test_six_rigid_body_modes_and_the_flat_reference_stiffness_unchanged():
+    """At e0 the stiffness of a flat (distorted) mesh equals the one without the director
+    correction (Green strain + assumed shear + enhanced thickness strain) to round-off, and has
+    exactly six zero eigenvalues; on a curved reference it has six too."""
+    old = StrainTreatment(GreenStrain(), AssumedShear(), EnhancedThickness())
+    new = StrainTreatment(GreenStrain(), DirectorKinematics(), EnhancedThickness())
+    assert new.quadratic is False and old.quadratic is True
+    for kind in ("distorted", "curved"):
+        mesh = MESHES[kind]()
+        model = ancf.Model(mesh, ancf.Material(1e6, 0.3), element="P48ans-eas")
+        K = model.stiffness_matrix().toarray()
+        lam = np.linalg.eigvalsh(K)
+        assert np.sum(np.abs(lam) < 1e-8 * lam.max()) == 6
+        assert lam.min() > -1e-8 * lam.max()
+        if kind == "distorted":
+            s = model.element_set
+            data_old = old.prepare(mesh, s.tables)
+            e0 = model.dofmap.gather(model.e0)
+            # the reference tangent is the material part: dE^T C dE of the two treatments
+            E1, dE1 = old.strain(s.tables, data_old, e0)
+            E2, dE2 = new.strain(s.tables, s.data, e0)
+            assert np.abs(E2).max() < 1e-14
+            assert np.abs(dE1 - dE2).max() <= 1e-13 * np.abs(dE1).max()
