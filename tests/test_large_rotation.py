@@ -44,7 +44,7 @@ def roll_up_miss(nx, fraction):
                                                   (8, 0.5, 0.03)])
 def test_roll_up_on_coarse_meshes(nx, fraction, bound):
     """The issue's bounds (16 x 1 full circle < 3 % of L, 32 x 1 < 1 %, half circle 16 x 1 < 1 %,
-    8 x 1 < 3 %); measured 0.04, 0.13, 0.04 and 0.08 % (the former element: 20, 1.9, 8 and 21 %).
+    8 x 1 < 3 %); measured 0.04, 0.13, 0.04 and 0.08 % (the former element: 20, 1.9, 8 and 46 %).
     Beyond ~32 x 1 the miss settles at 0.14 % of L: the converged answer of the 3D continuum
     with this load (128 x 1 and 256 x 1 agree to 1e-6 L), not a discretisation error."""
     miss = roll_up_miss(nx, fraction)
