@@ -25,20 +25,11 @@ import numpy as np
 from .. import kinematics as kin
 from ..basis import Tables, det3, inv3
 from .base import ElementVariant
-from .director import DirectorKinematics
+from .director import _TIE_ALONG, DirectorKinematics
+from .director import lagrange as _lagrange
 from .strains import NO_STAGE, GreenStrain, StrainPart, StrainTreatment
 
-_TIE_ALONG = (-1.0, 0.0, 1.0)  # nodes and edge midpoint along the edge direction
 _TIE_ACROSS = (-1.0, 1.0)  # the two edges
-
-
-def _lagrange(nodes, x):
-    L = np.ones(np.shape(x) + (len(nodes),))
-    for i, a in enumerate(nodes):
-        for j, b in enumerate(nodes):
-            if i != j:
-                L[..., i] *= (x - b) / (a - b)
-    return L
 
 
 class _TyingData:

@@ -39,11 +39,12 @@ COV = kin.VOIGT
 BEND = (0, 1, 5)  # in-plane components (a, b) = (0, 0), (1, 1), (0, 1)
 SHEAR = {0: 4, 1: 3}  # a -> index of (a, zeta)
 _NODES = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
-_TIE_ALONG = (-1.0, 0.0, 1.0)
+_TIE_ALONG = (-1.0, 0.0, 1.0)  # nodes and edge midpoint along an edge
 _TIE_ACROSS = (-1.0, 1.0)
 
 
-def _lagrange(nodes, x):
+def lagrange(nodes, x):
+    """Lagrange polynomials through ``nodes`` at x: (..., len(nodes))."""
     L = np.ones(np.shape(x) + (len(nodes),))
     for i, a in enumerate(nodes):
         for j, b in enumerate(nodes):
@@ -71,7 +72,7 @@ def shear_tying(p2):
                 t = len(tie)
                 tie.append((a, c) if comp == 0 else (c, a))
                 along, across = (p2[:, 0], p2[:, 1]) if comp == 0 else (p2[:, 1], p2[:, 0])
-                N[comp, :, t] = _lagrange(_TIE_ALONG, along)[:, _TIE_ALONG.index(a)] * 0.5 * (1 + c * across)
+                N[comp, :, t] = lagrange(_TIE_ALONG, along)[:, _TIE_ALONG.index(a)] * 0.5 * (1 + c * across)
     return np.array(tie), N
 
 

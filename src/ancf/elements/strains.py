@@ -133,20 +133,17 @@ class StrainTreatment:
 
     def geometric(self, tables, data, e_el, S_w):
         """sum_q S_w : d^2 E / de de per element (e, 16, 16)."""
-        u = e_el - tables.e0_el
-        K = None
-        for p, d in zip(self.parts, data):
-            k = p.geometric(tables, d, u, S_w)
-            if k is not None:
-                K = k if K is None else K + k
-        return K
+        return self._sum("geometric", tables, data, e_el, S_w)
 
     def geometric_full(self, tables, data, e_el, S_w):
         """The parts' full (e, 48, 48) geometric terms (strains not quadratic in e), or None."""
+        return self._sum("geometric_full", tables, data, e_el, S_w)
+
+    def _sum(self, method, tables, data, e_el, S_w):
         u = e_el - tables.e0_el
         K = None
         for p, d in zip(self.parts, data):
-            k = p.geometric_full(tables, d, u, S_w)
+            k = getattr(p, method)(tables, d, u, S_w)
             if k is not None:
                 K = k if K is None else K + k
         return K
