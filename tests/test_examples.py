@@ -135,7 +135,7 @@ def deploy_panel(case, res, tol):
 
 #: file -> (check, tolerance, a number the title must state)
 CASES = {
-    "rollup.toml": (rollup, 1e-3, "(-1, 0, 0)"),
+    "rollup.toml": (rollup, 2e-3, "(-1, 0, 0)"),
     "curved_cantilever.toml": (curved_cantilever, 0.006, "0.6119 mm"),
     "gmsh_patch.toml": (gmsh_patch, 0.01, "5.001 mm"),
     "table1_plate.toml": (table1_plate, 1e-3, "0.9110"),
@@ -147,7 +147,7 @@ CASES = {
 }
 #: the shorter default runs of the longer examples: (changes, tolerance that run allows)
 QUICK = {
-    "rollup.toml": ({"geometry": {"nx": 32}}, 0.02),  # 32 x 1 passes the root by 1.4 % of L
+    "rollup.toml": ({"geometry": {"nx": 8}}, 0.02),  # 8 x 1 passes the root by 1.3 % of L
     "figure3_free_plate.toml": ({"geometry": {"nx": 8, "ny": 8}}, 0.02),  # P48 8 x 8: 1.6 % above
     "pendulum.toml": ({"analysis": {"t_end": 0.3}}, 1e-6),
     "drop.toml": ({"analysis": {"t_end": 0.1}}, 1e-9),

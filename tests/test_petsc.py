@@ -59,7 +59,7 @@ OUTPUT = ("[output]\npoints = ", "[output]\nvtk = false\nplots = false\npoints =
 
 @pytest.mark.parametrize("name, edits", [
     ("table1_plate.toml", [OUTPUT]),  # linear, MUMPS on 2 ranks
-    ("rollup.toml", [OUTPUT, ("nx = 64", "nx = 8"), ("steps = 12", "steps = 6")]),  # Newton, end moment
+    ("rollup.toml", [OUTPUT, ("nx = 16", "nx = 8"), ("steps = 12", "steps = 6")]),  # Newton, end moment
 ])
 def test_petsc_on_two_ranks_equals_the_serial_solver(tmp_path, name, edits):
     path = _case(tmp_path, name, edits)
