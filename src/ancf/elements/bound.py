@@ -223,7 +223,8 @@ class ElementSet:
     def kernel(self):
         """The kernel the methods run: "compiled" (staged numba kernel) or "numpy"."""
         from .. import kernels
-        return "compiled" if self.variant.kernel == "compiled" and kernels.compiled() else "numpy"
+        ok = self.variant.kernel == "compiled" and kernels.compiled()
+        return "compiled" if ok and kernels.NUMBA_VERSION >= self.variant.strain.min_numba else "numpy"
 
     def __repr__(self):
         return (f"ElementSet({self.variant.name}, {self.n_elements} elements x {self.tables.dV.shape[1]} points, "

@@ -157,6 +157,9 @@ class DirectorKinematics(StrainPart):
     of :class:`AssumedShear`."""
 
     quadratic = False  # the bending strain scaled by rho = l / |d|
+    #: numba 0.56 (Debian 12) takes many minutes to compile the stage inlined into the staged
+    #: kernels, and fails on it not inlined; 0.68 compiles it in about a minute (cached after)
+    min_numba = (0, 60)
 
     def prepare(self, mesh, tables):
         return _Data(mesh, tables)

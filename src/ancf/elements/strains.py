@@ -51,6 +51,10 @@ class StrainPart:
     #: tangent is then quadratic in e and all its second variations are of the form K16 (x) I_3
     quadratic = True
 
+    #: the oldest numba (major, minor) that compiles this part's stage in reasonable time; with
+    #: an older one the treatment runs the NumPy path
+    min_numba = (0, 0)
+
     #: compiled form: a function (tables, data) -> stage namedtuple (registered in
     #: ancf.kernels.stages), or NO_STAGE for a part that only contributes enhanced modes
     compiled = None
@@ -114,6 +118,10 @@ class StrainTreatment:
     def quadratic(self):
         """Whether the strain is quadratic in e (every part keeps it so)."""
         return all(p.quadratic for p in self.parts)
+
+    @property
+    def min_numba(self):
+        return max(p.min_numba for p in self.parts)
 
     @property
     def has_compiled_form(self):
