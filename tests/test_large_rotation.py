@@ -175,3 +175,21 @@ def test_six_rigid_body_modes_and_the_flat_reference_stiffness_unchanged():
             E2, dE2 = new.strain(s.tables, s.data, e0)
             assert np.abs(E2).max() < 1e-14
             assert np.abs(dE1 - dE2).max() <= 1e-13 * np.abs(dE1).max()
+
+
+@pytest.mark.slow
+def test_released_strip_under_gravity_on_16_elements():
+    """A soft strip (1 x 0.1 x 0.01 m, E = 2e8 Pa, nu = 0.3, rho = 7850) clamped at x = 0 and
+    released from rest under gravity: at t = 0.2 s the 16 x 1 tip lies within 1 % of the 64 x 1
+    one (measured: z -0.19245 against -0.19155 m, 0.47 %; 32 x 1 -0.19174; P48 16 x 1 -0.19852,
+    3.6 %)."""
+    def tip_at(n):
+        mesh = ancf.rectangle(1.0, 0.1, n, 1, 0.01)
+        model = ancf.Model(mesh, ancf.Material(2e8, 0.3, 7850.0), element="P48ans-eas")
+        model.fix(mesh.edge("x0"), "all")
+        model.add_gravity()
+        e = model.integrate(0.2, 5e-4).e[-1]
+        return _tip(mesh, e) - _tip(mesh, model.e0)
+    coarse, fine = tip_at(16), tip_at(64)
+    print(f"released strip at t = 0.2 s: tip displacement 16 x 1 {coarse}, 64 x 1 {fine}")
+    assert np.linalg.norm(coarse - fine) < 0.01 * np.linalg.norm(fine)
