@@ -193,3 +193,17 @@ def test_released_strip_under_gravity_on_16_elements():
     coarse, fine = tip_at(16), tip_at(64)
     print(f"released strip at t = 0.2 s: tip displacement 16 x 1 {coarse}, 64 x 1 {fine}")
     assert np.linalg.norm(coarse - fine) < 0.01 * np.linalg.norm(fine)
+
+
+@pytest.mark.slow
+def test_slit_annular_plate_with_p48ans_eas():
+    """The slit annular plate of Sze, Liu & Lo (2004), 6 x 30 elements, the static solver's
+    defaults: the lifts of the loaded edge's inner and outer points W_A, W_B within 1.5 % of
+    their 13.891 and 17.528 (measured 13.750 and 17.390, -1.0 % and -0.8 %; 12 x 60: 13.830,
+    17.468; P48ans 6 x 30: 12.635, 16.091, 9 % short)."""
+    from ancf.studies import path_benchmarks as pb
+    model, A, B = pb.slit_annulus(6, 30, element="P48ans-eas")
+    r = model.solve_static()
+    assert r.converged
+    assert r.displacement(A)[2] == pytest.approx(13.891, rel=0.015)
+    assert r.displacement(B)[2] == pytest.approx(17.528, rel=0.015)
