@@ -6,7 +6,9 @@ nodes, a_a and d at the shear tying points, and per in-plane point p the covaria
 as delta(q) = D0[p] + zeta_q D1[p] with variations V0[p] + zeta_q V1[p] (6 x 48 each). Per point
 (``point``): E += c delta, dE += c d delta. The geometric terms are summed per in-plane point
 (``geometric_point``) and formed once per element (``geometric_element``): the K16 (x) I_3 part
-into Kg, the full part of the scaled bending strain into K.
+into Kg, the full part of the scaled bending strain into K. The two element-level functions are
+called, not inlined, into the staged kernels: inlined they triple the compile time (77 + 24 s
+against 49 + 10 s for forces + tangent and stresses, numba 0.68) and run no faster (measured).
 """
 from collections import namedtuple
 
@@ -55,7 +57,7 @@ def _h(B, el, i, u, c):
     return acc
 
 
-@nb.njit(inline="always")
+@nb.njit(cache=True)
 def _element(d, el, u, ws):
     npt, nt = d.N.shape[0], d.Bta.shape[1]
     o_a, o_d, o_dd, o_dn, o_at, o_dt, o_sc, o_D0, o_D1, o_V0, o_V1, o_sp, o_sz, o_tmp, end = _offsets(npt, nt)
@@ -246,7 +248,7 @@ def _sym(Kg, w, X, Y):
             Kg[k, m] += xk * Y[m] + yk * X[m]
 
 
-@nb.njit(inline="always")
+@nb.njit(cache=True)
 def _geometric_element(d, el, ws, Kg, K):
     npt, nt = d.N.shape[0], d.Bta.shape[1]
     o_a, o_d, o_dd, o_dn, o_at, o_dt, o_sc, o_D0, o_D1, o_V0, o_V1, o_sp, o_sz, o_tmp, end = _offsets(npt, nt)
