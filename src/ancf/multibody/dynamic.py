@@ -1,10 +1,8 @@
 """``model.integrate`` for a model with bodies, joints or springs (see
 :mod:`ancf.multibody.integrators`): the same options as
 :func:`ancf.solvers.dynamic.integrate`; returns a :class:`MechanismHistory`."""
-import numpy as np
 
-from ..errors import InputError
-from ..solvers.dynamic import _check_resume
+from ..solvers.dynamic import _check_resume, check_time_inputs
 from ..solvers.integrators import run
 from ..solvers.linear import threads as _threads
 from .integrators import make_integrator
@@ -18,16 +16,7 @@ def integrate(mech, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=N
               system=None):
     """Integrate the mechanism from t = 0 (or a checkpoint) to ``t_end`` with step ``dt`` [s];
     ``v_init`` defaults to the bodies' initial velocities (projected onto the constraints)."""
-    for name, val in (("dt", dt), ("t_end", t_end)):
-        if not np.isfinite(val):
-            raise InputError(f"{name} = {val}: must be finite")
-    if dt <= 0:
-        raise InputError(f"dt = {dt}: must be > 0 s")
-    if t_end < 0:
-        raise InputError(f"t_end = {t_end}: must be >= 0 s")
-    for name, val in (("output_every", output_every), ("checkpoint_every", checkpoint_every)):
-        if int(val) != val or val < 1:
-            raise InputError(f"{name} = {val!r}: must be a positive integer")
+    check_time_inputs(dt, t_end, output_every, checkpoint_every)
     integrator = make_integrator(mech, dt, method=method, rho_inf=rho_inf, energy_conserving=energy_conserving,
                                  e_init=e_init, v_init=v_init, loads=loads, prescribed=prescribed, rayleigh=rayleigh,
                                  material_damping=material_damping, newton=newton, newton_tol=newton_tol,

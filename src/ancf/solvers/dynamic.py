@@ -44,6 +44,20 @@ def make_integrator(model, dt, method="generalized-alpha", rho_inf=1.0, energy_c
     return CLASSES[method](model, dt, rho_inf=rho_inf, **options)
 
 
+def check_time_inputs(dt, t_end, output_every, checkpoint_every):
+    """InputError naming the first of dt [s] > 0, t_end [s] >= 0 (both finite), output_every and
+    checkpoint_every (positive integers) that is not so."""
+    for name, val in (("dt", dt), ("t_end", t_end)):
+        if not np.isfinite(val):
+            raise InputError(f"{name} = {val}: must be finite")
+    if dt <= 0:
+        raise InputError(f"dt = {dt}: must be > 0 s")
+    if t_end < 0:
+        raise InputError(f"t_end = {t_end}: must be >= 0 s")
+    for name, val in (("output_every", output_every), ("checkpoint_every", checkpoint_every)):
+        if int(val) != val or val < 1:
+            raise InputError(f"{name} = {val!r}: must be a positive integer")
+
 def integrate(model, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=None, v_init=None, loads=None,
               prescribed=None, rayleigh=None, output_every=1, points=None, checkpoint=None, checkpoint_every=100,
               resume=None, progress=None, newton_tol=1e-8, max_iter=20, max_cuts=8, backend=None,
@@ -65,16 +79,7 @@ def integrate(model, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=
     (:class:`~ancf.solvers.integrators.EnergyMomentum`) conserves energy to the Newton
     tolerance. Returns a TimeHistory.
     """
-    for name, val in (("dt", dt), ("t_end", t_end)):
-        if not np.isfinite(val):
-            raise InputError(f"{name} = {val}: must be finite")
-    if dt <= 0:
-        raise InputError(f"dt = {dt}: must be > 0 s")
-    if t_end < 0:
-        raise InputError(f"t_end = {t_end}: must be >= 0 s")
-    for name, val in (("output_every", output_every), ("checkpoint_every", checkpoint_every)):
-        if int(val) != val or val < 1:
-            raise InputError(f"{name} = {val!r}: must be a positive integer")
+    check_time_inputs(dt, t_end, output_every, checkpoint_every)
     if model.material.rho <= 0:
         raise InputError("dynamics needs a density: Material(..., rho > 0)")
     integrator = make_integrator(model, dt, method=method, rho_inf=rho_inf, energy_conserving=energy_conserving,
