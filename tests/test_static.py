@@ -92,6 +92,30 @@ def test_non_converging_newton_is_a_clear_error_with_history():
     assert len(info.value.history) == 3
 
 
+def test_adaptive_steps_stop_at_a_load_they_cannot_pass(monkeypatch):
+    """A load factor beyond which no step converges (a limit point under load control) ends in
+    one ConvergenceError after a bounded number of attempts: steps grow again after each
+    converged one, so cuts in a row never exceed max_cuts while the steps shrink towards zero
+    (the former loop then ran forever at a fixed load factor)."""
+    from ancf.solvers import newton, static
+    real = newton.Newton.solve
+
+    def solve(self, problem, e):
+        result = real(self, problem, e)
+        if problem.lam > 0.5:
+            result.converged = False
+        return result
+
+    monkeypatch.setattr(static.Newton, "solve", solve)
+    mesh, model, EI = cantilever_strip(2)
+    model.add_point_force(mesh.nearest_node((1.0, 0.0, 0.0)), (0, 0, -1e-3))
+    with pytest.raises(ancf.ConvergenceError, match="fell below") as info:
+        model.solve_static(steps=4, max_cuts=6)
+    attempts = len(info.value.history)
+    assert attempts < 60, attempts
+    assert max(h["load_factor"] for h in info.value.history if h["converged"]) <= 0.5
+
+
 def test_conflicting_constraints_and_bad_nodes_are_errors():
     mesh = ancf.rectangle(1, 1, 1, 1, 0.01)
     model = ancf.Model(mesh, ancf.Material(1e9, 0.3))

@@ -85,7 +85,8 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
     it grows after easy steps and shrinks after hard ones, never beyond 1 / ``steps``. A step that fails
     (residual growth, non-finite values, singular tangent, ``max_iter`` corrections, or, once
     a step has been cut, ``max_iter_adaptive`` corrections, default 3 ``target_iterations``)
-    is halved from the last converged state, at most ``max_cuts`` times in a row; then
+    is halved from the last converged state, at most ``max_cuts`` times in a row and never
+    below 2^-``max_cuts`` of the first step (near a limit point); then
     :class:`ConvergenceError` (or, with ``raise_on_failure=False``, the last converged state
     with ``converged = False``). ``adaptive=False``: the former fixed steps lambda = i / steps,
     halved on failure and never grown again, at most ``max_cuts`` halvings in all.
@@ -123,6 +124,9 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
             rotation_limit = ROTATION_LIMIT if steps == 1 else 0.0
         if adaptive and rotation_limit:
             dlam = min(dlam, _first_increment(model, system, e, rotation_limit))
+        # adaptive steps grow again after each converged step, so cuts in a row alone do not
+        # bound the work: near a limit point the steps would shrink towards zero without end
+        dlam_floor = dlam * 2.0 ** -max_cuts
         converged = True
         try:
             while lam < 1.0 - 1e-14:
@@ -153,12 +157,16 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
                     in_row += 1
                     counters.cutbacks += 1
                     system.release()
-                    if (in_row if adaptive else cuts) > max_cuts:
+                    too_small = adaptive and dlam / 2.0 < dlam_floor
+                    if (in_row if adaptive else cuts) > max_cuts or too_small:
                         if not raise_on_failure:
                             converged = False
                             break
+                        why = (f"the load step fell below 2^-{max_cuts} of the first ({dlam:.3g}; a limit "
+                               "point or an instability? solve_path follows a path through it)" if too_small
+                               else f"after {max_cuts} step cuts")
                         raise ConvergenceError(
-                            f"Newton did not converge at load factor {lam_try:.6g} after {max_cuts} step cuts "
+                            f"Newton did not converge at load factor {lam_try:.6g} {why} "
                             f"(last residuals {', '.join(f'{r:.3e}' for r in result.residuals[-4:])}); "
                             "use more load steps or check the loads and constraints", history)
                     dlam /= 2.0
