@@ -177,6 +177,33 @@ def test_six_rigid_body_modes_and_the_flat_reference_stiffness_unchanged():
             assert np.abs(dE1 - dE2).max() <= 1e-13 * np.abs(dE1).max()
 
 
+@pytest.mark.parametrize("element, thickness, bound", [("P48ans-eas", 1.0, 0.002), ("P48ans-eas", 0.1, 0.002),
+                                                      ("P48ans", 1.0, 0.03)])
+def test_wide_plate_bent_by_its_weight_on_one_row_of_elements(element, thickness, bound):
+    """A 500 x 500 x H mm plate clamped along x = 0 under its weight (E = 10.8e3 MPa, nu = 0,
+    rho = 7.8e-9 t/mm^3, g = 9810 H^2 mm/s^2: the same elastica for every H, tip rotation about
+    62 degrees) on 32 x 1 elements, each 32 times wider than long. The tied shear alone left a
+    mid-surface bubble across the wide elements that the bending moment made unstable: Newton
+    stopped at 18-21 % of the load. With the shear stabilisation it converges; P48ans-eas lies
+    within 0.2 % of the elastica (measured 0.06 % at H = 1 and 0.03 % at H = 0.1) and the plate
+    stays flat across its width to 0.1 % (nu = 0 bends it cylindrically; measured 0.05 %);
+    P48ans within 3 % (2.3 % short: the curvature-thickness locking it keeps)."""
+    from ancf.basis import effective_shape
+    from test_laminates import elastica_tip as weight_elastica
+    mesh = ancf.rectangle(500.0, 500.0, 32, 1, thickness)
+    model = ancf.Model(mesh, ancf.Material(10.8e3, 0.0, 7.8e-9), element=element)
+    model.fix(mesh.edge("x0"), "all")
+    g = 9810.0 * thickness ** 2
+    model.add_gravity((0, 0, -g))
+    r = model.solve_static()
+    S, _ = effective_shape(mesh, np.array([[1.0, -1.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]]))
+    z = np.einsum("pk,kc->pc", S[-1], model.dofmap.gather(r.e)[-1])[:, 2]  # the tip: edges and middle
+    exact = weight_elastica(10.8e3 * 500.0 * thickness ** 3 / 12, 7.8e-9 * g * thickness * 500.0, 500.0)
+    print(f"{element}, H = {thickness}: tip z {z} (elastica {exact:.3f}), {r.iterations} Newton corrections")
+    assert z[0] == pytest.approx(exact, rel=bound)
+    assert abs(z[1] - z[0]) < 1e-3 * abs(exact)
+
+
 @pytest.mark.slow
 def test_released_strip_under_gravity_on_16_elements():
     """A soft strip (1 x 0.1 x 0.01 m, E = 2e8 Pa, nu = 0.3, rho = 7850) clamped at x = 0 and

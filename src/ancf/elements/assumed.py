@@ -5,8 +5,10 @@ an assumed field: along each edge direction the exact covariant shear is tied at
 and the edge midpoint (quadratic along the edge), and interpolated linearly across, e.g.
 E_xz(xi, eta) = sum_i sum_j L_i(xi) (1 -+ eta)/2 E_xz(xi_i, -+1). The tying uses the same Green
 strain as P48 (large deformation), and the covariant components are transformed to the local
-frame at each quadrature point, as MITC elements do. It is free of shear locking (the deflection
-of a thin plate does not depend on H/L) and has no spurious zero-energy modes.
+frame at each quadrature point, as MITC elements do; the Green shear is kept beside the tied one
+with the weight s = H / sqrt(H^2 + l^2) (:func:`~ancf.elements.director.shear_stabilization`),
+which keeps elements much wider than long stable under bending. It is free of shear locking (the
+deflection of a thin plate does not depend on H/L) and has no spurious zero-energy modes.
 
 ``P48ans-eas``: the Green strain with the director-consistent thickness kinematics of
 :mod:`ancf.elements.director` (thickness strain tied at the nodes, bending at the nodal fibre
@@ -25,7 +27,7 @@ import numpy as np
 from .. import kinematics as kin
 from ..basis import Tables, det3, inv3
 from .base import ElementVariant
-from .director import _TIE_ALONG, DirectorKinematics
+from .director import _TIE_ALONG, DirectorKinematics, shear_stabilization
 from .director import lagrange as _lagrange
 from .strains import NO_STAGE, GreenStrain, StrainPart, StrainTreatment
 
@@ -96,7 +98,9 @@ class AssumedShear(StrainPart):
 
     def prepare(self, mesh, tables):
         data = _TyingData(mesh, tables)
-        data.c = np.ascontiguousarray(np.moveaxis(_coefficients(data.T), 0, 1))  # (e, 2, q, 6)
+        c = np.moveaxis(_coefficients(data.T), 0, 1)  # (e, 2, q, 6)
+        c = c * (1.0 - shear_stabilization(tables.J0))[:, None, None, None]
+        data.c = np.ascontiguousarray(c)
         return data
 
     def strain(self, tables, d, u, E, dE):

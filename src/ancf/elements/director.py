@@ -17,7 +17,8 @@ directions (xi, eta, zeta), as corrections added to the strain formed so far (th
 3. transverse shear: the mid-surface covariant shear (a_a . d - A_a . D) / 2 tied along the
    edges (nodes and mid-points along, linear across, as P48ans) plus zeta times half the
    derivative of the tied E_zz, the term the Green strain has as zeta (d_,a . d - D_,a . D) / 2
-   = zeta d(|d|^2 - |D|^2)/4 / d a.
+   = zeta d(|d|^2 - |D|^2)/4 / d a; the Green shear is kept beside it with the small weight
+   of :func:`shear_stabilization` (H / l), which keeps wide elements stable.
 
 For a flat reference the stiffness at e0 equals the one without the part (items 1 and 3 change
 only terms that vanish there, item 2 scales by 1 at e0); the strain energy of a pure bending
@@ -76,6 +77,22 @@ def shear_tying(p2):
     return np.array(tie), N
 
 
+def shear_stabilization(J0):
+    """Weight s (e,) of the Green transverse shear kept beside the tied one,
+    E_a-zeta = (1 - s) E_tied + s E_Green, so the shear energy the tying misses is kept with the
+    weight s^2 = H^2 / (H^2 + l^2) of Lyly, Stenberg & Vihinen (1993), H the element's
+    thickness and l its shorter edge (the diameter would leave the elongated elements, the ones
+    that need it, without it). The tying sees nothing of a mid-surface slope that varies across
+    the element as 1 - eta^2 (the bilinear fibres cannot follow it); on wide elements bent
+    along their short side the bending moment makes that mode unstable. s vanishes like H / l
+    for thin elements, so the weight of the Green shear's locking term, s^2 (l / H)^2, stays
+    below one in any thin limit; s -> 1 (the Green shear) for elements shorter than thick.
+    J0 (e, q, 3, 3) at the quadrature points; the lengths are their means."""
+    L = 2.0 * np.linalg.norm(J0, axis=-2).mean(axis=1)  # (e, 3): lengths along xi, eta, zeta
+    H, ell = L[:, 2], L[:, :2].min(axis=1)
+    return H / np.sqrt(H ** 2 + ell ** 2)
+
+
 def covariant_coefficients(T):
     """c (e, q, 6, 6): Voigt local strain added by a unit covariant component (row, COV order),
     E_loc = T^T E_cov T with T = (d rbar/d xi)^-1 R."""
@@ -114,7 +131,11 @@ class _Data:
         self.Btd = np.ascontiguousarray(dSt[..., 2])  # (e, t, 16)
         self.N, self.dN = bilinear(p2)
         T = inv3(tables.J0, det3(tables.J0)) @ tables.R
-        self.c = np.ascontiguousarray(covariant_coefficients(T))  # (e, q, 6, 6)
+        c = covariant_coefficients(T)  # (e, q, 6, 6)
+        s = shear_stabilization(tables.J0)
+        for al in (0, 1):
+            c[:, :, SHEAR[al]] *= (1.0 - s)[:, None, None]
+        self.c = np.ascontiguousarray(c)
         x0 = tables.e0_el
         ref = _vectors(self, x0)
         self.A, self.D, self.DD, self.Dn, self.At, self.Dt = ref
