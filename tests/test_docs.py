@@ -53,5 +53,7 @@ def test_user_guide_tutorial_runs_as_shown(tmp_path, monkeypatch, capsys):
     # the located point (1, 0.05, 0) on the tip edge moved like the tip nodes
     assert ns["el"] == ns["mesh"].n_elements - 1 and abs(ns["xi"] - 1.0) < 1e-9
     at = ns["ancf"].postprocess.evaluate(ns["model"], ns["result"].e, ns["el"], ns["xi"], ns["eta"], ns["zeta"])
-    np.testing.assert_allclose(at["displacement"][0], u, atol=1e-6)
+    # to 1e-5 of the 1 m the tip moves: the field itself varies across the width by ~1e-6 (the
+    # discretisation's, nu = 0), so the point in the middle is not expected to match a corner closer
+    np.testing.assert_allclose(at["displacement"][0], u, atol=1e-5)
     assert "StaticResult(12 load steps" in capsys.readouterr().out

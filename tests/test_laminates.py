@@ -3,9 +3,9 @@ bending coupling of an unsymmetric [0/90] plate, and the laminated cantilever pl
 Tian & Hu (2011) against their ABAQUS deflections and an inextensible elastica."""
 import numpy as np
 import pytest
-from scipy.integrate import simpson, solve_bvp
 
 import ancf
+from ancf.studies.large_rotation import weight_elastica as elastica_tip
 
 # T300/5208-like carbon-epoxy ply [Pa], with a Poisson coupling (CLT's B and D then involve nu12)
 CFRP = ancf.Orthotropic((1.81e11, 1.03e10, 1.03e10), (0.28, 0.28, 0.49), (7.17e9, 7.17e9, 3.46e9), rho=1600.0)
@@ -127,22 +127,6 @@ def liu_corner_deflection(layup, along, **kw):
     model = liu_model(layup, along, **kw)
     r = model.solve_static(steps=4 if along == "y" else 2)
     return r.displacement(model.mesh.nearest_node((500.0, 500.0, 0.0)))[2]
-
-
-def elastica_tip(EI, q, L):
-    """Tip deflection of an inextensible cantilever under its weight q per length (dead load),
-    EI theta'' = q (L - s) cos theta, theta(0) = 0, theta'(L) = 0: int_0^L sin theta ds."""
-    def rhs(s, y, f):
-        return np.vstack([y[1], f * q * (L - s) * np.cos(y[0]) / EI])
-    s = np.linspace(0, L, 401)
-    y = np.zeros((2, s.size))
-    for f in np.linspace(0.1, 1.0, 10):  # continuation in the load
-        sol = solve_bvp(lambda s, y: rhs(s, y, f), lambda a, b: np.array([a[0], b[1]]), s, y, tol=1e-12,
-                        max_nodes=200000)
-        assert sol.status == 0
-        s, y = sol.x, sol.y
-    ss = np.linspace(0, L, 40001)
-    return simpson(np.sin(sol.sol(ss)[0]), x=ss)
 
 
 def liu_elastica(layup, along):

@@ -6,69 +6,30 @@ reference stiffness of a flat plate unchanged by the correction.
 The strips are L = 12 (elastica: 10), b = 1, h = 0.1, E = 1.2e6, nu = 0, clamped at x = 0."""
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
 import ancf
 from ancf.elements.assumed import AssumedShear, EnhancedThickness
 from ancf.elements.director import DirectorKinematics
 from ancf.elements.strains import GreenStrain, StrainTreatment
-
-L, B, H, E = 12.0, 1.0, 0.1, 1.2e6
-EI = E * B * H ** 3 / 12
-
-
-def _strip(nx, length=L):
-    mesh = ancf.rectangle(length, B, nx, 1, H)
-    model = ancf.Model(mesh, ancf.Material(E, 0.0), element="P48ans-eas")
-    model.fix(mesh.edge("x0"), "all")
-    return mesh, model
+from ancf.studies import large_rotation as lr
+from ancf.studies.large_rotation import end_force_elastica as elastica_tip
 
 
 def _tip(mesh, e):
     return np.mean([e[12 * k:12 * k + 3] for k in mesh.edge("x1")], axis=0)
 
 
-def roll_up_miss(nx, fraction):
-    """Distance of the tip from the exact circle's end, / L, at M = fraction 2 pi EI / L."""
-    mesh, model = _strip(nx)
-    M = fraction * 2 * np.pi * EI / L
-    model.add_end_moment(mesh.edge("x1"), M, (0, -1, 0))
-    r = model.solve_static(steps=max(8, int(24 * fraction)))
-    R = EI / M
-    exact = np.array([R * np.sin(L / R), B / 2, R * (1 - np.cos(L / R))])
-    return np.linalg.norm(_tip(mesh, r.e) - exact) / L
-
-
 @pytest.mark.parametrize("nx, fraction, bound", [(16, 1.0, 0.03), (32, 1.0, 0.01), (16, 0.5, 0.01),
                                                   (8, 0.5, 0.03)])
 def test_roll_up_on_coarse_meshes(nx, fraction, bound):
     """The issue's bounds (16 x 1 full circle < 3 % of L, 32 x 1 < 1 %, half circle 16 x 1 < 1 %,
-    8 x 1 < 3 %); measured 0.04, 0.13, 0.04 and 0.08 % (the former element: 20, 1.9, 8 and 46 %).
+    8 x 1 < 3 %); measured 0.004, 0.11, 0.03 and 0.12 % (the former element: 20, 1.9, 8 and 46 %).
     Beyond ~32 x 1 the miss settles at 0.14 % of L: the converged answer of the 3D continuum
     with this load (128 x 1 and 256 x 1 agree to 1e-6 L), not a discretisation error."""
-    miss = roll_up_miss(nx, fraction)
+    miss = lr.roll_up(nx, fraction=fraction)
     print(f"roll-up {nx} x 1 at {fraction} of the full circle: miss {100 * miss:.3f} % of L")
     assert miss < bound
     assert miss < 0.002  # what it does today, with margin
-
-
-def elastica_tip(k):
-    """Tip deflection w / L and shortening u / L of the inextensible cantilever under a dead end
-    force P L^2 / EI = k perpendicular to it: theta'' = -k cos(theta), theta(0) = 0,
-    theta'(1) = 0, by shooting on the end angle."""
-    def shoot(theta_end):
-        # integrate from the tip (s = 1, theta = theta_end, theta' = 0) back to the clamp
-        sol = solve_ivp(lambda s, y: [y[1], -k * np.cos(y[0])], (1.0, 0.0), [theta_end, 0.0], rtol=1e-12,
-                        atol=1e-12, dense_output=True)
-        return sol
-    theta_end = brentq(lambda t: shoot(t).y[0, -1], 1e-6, np.pi / 2 - 1e-9, xtol=1e-14)
-    sol = shoot(theta_end)
-    s = np.linspace(0.0, 1.0, 20001)
-    th = sol.sol(s)[0]
-    w = np.trapezoid(np.sin(th), s) if hasattr(np, "trapezoid") else np.trapz(np.sin(th), s)
-    c = np.trapezoid(np.cos(th), s) if hasattr(np, "trapezoid") else np.trapz(np.cos(th), s)
-    return w, 1.0 - c
 
 
 def test_elastica_reference():
@@ -80,33 +41,17 @@ def test_elastica_reference():
 def test_elastica_on_8_elements():
     """P L^2 / EI = 4, 8 x 1: the tip deflection within 0.5 % and the shortening within 1 % of
     the elastica (measured -0.26 % / -0.33 %; the former element: -10.5 % / -20.3 %)."""
-    length = 10.0
-    mesh, model = _strip(8, length)
-    P = 4.0 * EI / length ** 2
-    for k in mesh.edge("x1"):
-        model.add_point_force(k, (0, 0, -P / 2))
-    r = model.solve_static(steps=8)
-    d = _tip(mesh, r.e) - _tip(mesh, model.e0)
-    w, u = elastica_tip(4.0)
-    print(f"elastica 8 x 1: w/L {-d[2] / length:.5f} (exact {w:.5f}), u/L {-d[0] / length:.5f} (exact {u:.5f})")
-    assert -d[2] / length == pytest.approx(w, rel=0.005)
-    assert -d[0] / length == pytest.approx(u, rel=0.01)
+    (w, u), (w_exact, u_exact) = lr.elastica(8)
+    print(f"elastica 8 x 1: w/L {w:.5f} (exact {w_exact:.5f}), u/L {u:.5f} (exact {u_exact:.5f})")
+    assert w == pytest.approx(w_exact, rel=0.005)
+    assert u == pytest.approx(u_exact, rel=0.01)
 
 
 def test_quarter_ring_straightened_by_a_moment_on_8_elements():
     """A quarter ring R = 10 (curved reference) clamped at one end, M = EI / R at the other:
     the exact answer is a straight strip along the clamped end's tangent; 8 x 1 elements end
     within 0.5 % of the arc length (measured 0.26 %; the former element 7.1 %)."""
-    R = 10.0
-    mesh = ancf.cylindrical_panel(R, np.pi / 2, B, 8, 1, H)
-    model = ancf.Model(mesh, ancf.Material(E, 0.0), element="P48ans-eas")
-    model.fix(mesh.edge("x0"), "all")
-    model.add_end_moment(mesh.edge("x1"), EI / R, (0, -1, 0))
-    r = model.solve_static(steps=8)
-    p0 = np.mean([model.e0[12 * k:12 * k + 3] for k in mesh.edge("x0")], axis=0)
-    t0 = np.array([np.cos(-np.pi / 4), 0.0, -np.sin(-np.pi / 4)])  # tangent at the clamped end
-    exact = p0 + R * np.pi / 2 * t0
-    miss = np.linalg.norm(_tip(mesh, r.e) - exact) / (R * np.pi / 2)
+    miss = lr.quarter_ring(8)
     print(f"quarter ring 8 x 1: miss {100 * miss:.3f} % of the arc")
     assert miss < 0.005
 
@@ -188,17 +133,7 @@ def test_wide_plate_bent_by_its_weight_on_one_row_of_elements(element, thickness
     within 0.2 % of the elastica (measured 0.06 % at H = 1 and 0.03 % at H = 0.1) and the plate
     stays flat across its width to 0.1 % (nu = 0 bends it cylindrically; measured 0.05 %);
     P48ans within 3 % (2.3 % short: the curvature-thickness locking it keeps)."""
-    from ancf.basis import effective_shape
-    from test_laminates import elastica_tip as weight_elastica
-    mesh = ancf.rectangle(500.0, 500.0, 32, 1, thickness)
-    model = ancf.Model(mesh, ancf.Material(10.8e3, 0.0, 7.8e-9), element=element)
-    model.fix(mesh.edge("x0"), "all")
-    g = 9810.0 * thickness ** 2
-    model.add_gravity((0, 0, -g))
-    r = model.solve_static()
-    S, _ = effective_shape(mesh, np.array([[1.0, -1.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]]))
-    z = np.einsum("pk,kc->pc", S[-1], model.dofmap.gather(r.e)[-1])[:, 2]  # the tip: edges and middle
-    exact = weight_elastica(10.8e3 * 500.0 * thickness ** 3 / 12, 7.8e-9 * g * thickness * 500.0, 500.0)
+    r, z, exact = lr.wide_plate(32, element, thickness)
     print(f"{element}, H = {thickness}: tip z {z} (elastica {exact:.3f}), {r.iterations} Newton corrections")
     assert z[0] == pytest.approx(exact, rel=bound)
     assert abs(z[1] - z[0]) < 1e-3 * abs(exact)
