@@ -143,8 +143,8 @@ def test_wide_plate_bent_by_its_weight_on_one_row_of_elements(element, thickness
 def test_released_strip_under_gravity_on_16_elements():
     """A soft strip (1 x 0.1 x 0.01 m, E = 2e8 Pa, nu = 0.3, rho = 7850) clamped at x = 0 and
     released from rest under gravity: at t = 0.2 s the 16 x 1 tip lies within 1 % of the 64 x 1
-    one (measured: z -0.19245 against -0.19155 m, 0.47 %; 32 x 1 -0.19174; P48 16 x 1 -0.19852,
-    3.6 %)."""
+    one (measured: z -0.19245 against -0.19181 m, 0.33 %; before the shear stabilisation 0.47 %;
+    P48 16 x 1 -0.19852, 3.6 %)."""
     def tip_at(n):
         mesh = ancf.rectangle(1.0, 0.1, n, 1, 0.01)
         model = ancf.Model(mesh, ancf.Material(2e8, 0.3, 7850.0), element="P48ans-eas")
