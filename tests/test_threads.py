@@ -1,5 +1,7 @@
 """The compiled kernels' parallel element loops give the results of one thread (the suite runs
-on one thread, see conftest.py; this runs a separate process on two)."""
+on one thread, see conftest.py; this runs a separate process on two). Slow on a fresh machine:
+it compiles the parallel form of the enhanced-strain kernel (~40 s), which nothing else in the
+default run needs (small models run its serial twin)."""
 import os
 import subprocess
 import sys
@@ -9,6 +11,7 @@ import pytest
 CODE = r"""
 import json, sys
 import numba, numpy as np, ancf
+from ancf.solvers.linear import threads as threads_context
 rng = np.random.default_rng(1)
 out = {}
 for element in ("P48", "P48ans-eas"):
@@ -16,8 +19,9 @@ for element in ("P48", "P48ans-eas"):
     e = model.e0 + 1e-3 * rng.standard_normal(model.n_dof)
     rows = {}
     for threads in (1, 2):
-        numba.set_num_threads(threads)
-        F, K, W = model.internal(e)
+        with threads_context(threads):  # as the solvers set it: small models get parallel kernels too
+            assert numba.get_num_threads() == threads
+            F, K, W = model.internal(e)
         rows[threads] = (F, K.toarray(), W)
     out[element] = [float(np.abs(rows[1][0] - rows[2][0]).max() / np.abs(rows[1][0]).max()),
                     float(np.abs(rows[1][1] - rows[2][1]).max() / np.abs(rows[1][1]).max()),
@@ -26,6 +30,7 @@ print(json.dumps(out))
 """
 
 
+@pytest.mark.slow
 def test_two_threads_give_the_one_thread_results():
     pytest.importorskip("numba")
     env = dict(os.environ, NUMBA_NUM_THREADS="2",

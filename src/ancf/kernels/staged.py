@@ -209,112 +209,146 @@ def _response(s0, s1, s2, s3, u, dV, index, code, Dt, P, tangent, f, K, W):
 def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
     """With enhanced modes Gamma (q, 6, n_a): all strains first, the parameters condensed, then
     the sums with the enhanced strain and the static condensation of the tangent."""
-    ne, nq = dV.shape
+    for ie in nb.prange(dV.shape[0]):
+        _enhanced_inline(s0, s1, s2, s3, ie, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status)
+
+
+@nb.njit(fastmath=FMA, cache=True)
+def _response_enhanced_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
+    """The same on one thread: the element a call (compiles in half the time of the parallel
+    kernel, 24 s against 42 s for P48ans-eas, and runs as fast on one thread, measured)."""
+    for el in range(dV.shape[0]):
+        _enhanced_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status)
+
+
+def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
+    """Element el of :func:`_response_enhanced`."""
+    nq = dV.shape[1]
     na = Gam.shape[2]
-    for ie in nb.prange(ne):
-        el = ie  # stages inline with a parameter named el: keep the loop index apart
-        w0 = stage_workspace(s0, nq)
-        w1 = stage_workspace(s1, nq)
-        w2 = stage_workspace(s2, nq)
-        w3 = stage_workspace(s3, nq)
-        _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
-        E = np.empty(6)
-        dE = np.empty((6, 48))
-        S = np.empty(6)
-        C = np.empty((6, 6))
-        CA = np.empty((6, 48))
-        L = np.empty(SCRATCH)
-        Kg = np.zeros((16, 16))
-        Eall = np.empty((nq, 6))
-        dEall = np.empty((nq, 6, 48))
-        Kea = np.zeros((48, na))
-        Kaa = np.zeros((na, na))
-        for q in range(nq):
-            _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
-            for I in range(6):
-                Eall[q, I] = E[I]
-                for m in range(48):
-                    dEall[q, I, m] = dE[I, m]
-        status[el] = condense(Eall, Gam, dV[el], index[el], code, Dt, P, np.zeros(na))
-        if status[el] < 0:
-            continue  # marked NaN by the caller
-        for q in range(nq):
-            for I in range(6):
-                E[I] = Eall[q, I]
-                for m in range(48):
-                    dE[I, m] = dEall[q, I, m]
-            _integrate_point(el, q, E, dE, dV, index, code, Dt, P, tangent, f, K, W, S, C, CA, L)
-            if not tangent:
-                continue
-            _geometric_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, Kg)
-            w = dV[el, q]
+    w0 = stage_workspace(s0, nq)
+    w1 = stage_workspace(s1, nq)
+    w2 = stage_workspace(s2, nq)
+    w3 = stage_workspace(s3, nq)
+    _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
+    E = np.empty(6)
+    dE = np.empty((6, 48))
+    S = np.empty(6)
+    C = np.empty((6, 6))
+    CA = np.empty((6, 48))
+    L = np.empty(SCRATCH)
+    Kg = np.zeros((16, 16))
+    Eall = np.empty((nq, 6))
+    dEall = np.empty((nq, 6, 48))
+    Kea = np.zeros((48, na))
+    Kaa = np.zeros((na, na))
+    for q in range(nq):
+        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
+        for I in range(6):
+            Eall[q, I] = E[I]
             for m in range(48):
-                for a in range(na):
-                    acc = 0.0
-                    for I in range(6):
-                        acc += CA[I, m] * Gam[q, I, a]
-                    Kea[m, a] += acc
-            for a in range(na):
-                for b in range(na):
-                    acc = 0.0
-                    for I in range(6):
-                        for J in range(6):
-                            acc += Gam[q, I, a] * C[I, J] * Gam[q, J, b]
-                    Kaa[a, b] += acc * w
+                dEall[q, I, m] = dE[I, m]
+    status[el] = condense(Eall, Gam, dV[el], index[el], code, Dt, P, np.zeros(na))
+    if status[el] < 0:
+        return  # marked NaN by the caller
+    for q in range(nq):
+        for I in range(6):
+            E[I] = Eall[q, I]
+            for m in range(48):
+                dE[I, m] = dEall[q, I, m]
+        _integrate_point(el, q, E, dE, dV, index, code, Dt, P, tangent, f, K, W, S, C, CA, L)
         if not tangent:
             continue
-        _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg, K)
-        X = np.linalg.solve(Kaa, Kea.T.copy())  # static condensation: K - K_ea K_aa^-1 K_ae
-        for a in range(48):
-            for b in range(a, 48):
+        _geometric_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, Kg)
+        w = dV[el, q]
+        for m in range(48):
+            for a in range(na):
                 acc = 0.0
-                for i in range(na):
-                    acc += Kea[a, i] * X[i, b]
-                K[el, a, b] -= acc
-        finish_tangent(K, Kg, el)
+                for I in range(6):
+                    acc += CA[I, m] * Gam[q, I, a]
+                Kea[m, a] += acc
+        for a in range(na):
+            for b in range(na):
+                acc = 0.0
+                for I in range(6):
+                    for J in range(6):
+                        acc += Gam[q, I, a] * C[I, J] * Gam[q, J, b]
+                Kaa[a, b] += acc * w
+    if not tangent:
+        return
+    _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg, K)
+    X = np.linalg.solve(Kaa, Kea.T.copy())  # static condensation: K - K_ea K_aa^-1 K_ae
+    for a in range(48):
+        for b in range(a, 48):
+            acc = 0.0
+            for i in range(na):
+                acc += Kea[a, i] * X[i, b]
+            K[el, a, b] -= acc
+    finish_tangent(K, Kg, el)
+
+
+_enhanced_inline = nb.njit(inline="always")(_enhanced_element)
+_enhanced_call = nb.njit(fastmath=FMA, cache=True)(_enhanced_element)
 
 
 @nb.njit(parallel=True, fastmath=FMA, cache=True)
 def _stresses(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out, alpha_out, status):
-    ne, nq = dV.shape
+    """Strains and stresses at every point."""
+    for ie in nb.prange(dV.shape[0]):
+        _stresses_inline(s0, s1, s2, s3, ie, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out,
+                         alpha_out, status)
+
+
+@nb.njit(fastmath=FMA, cache=True)
+def _stresses_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out, alpha_out, status):
+    """The same on one thread, the element a call (as _response_enhanced_serial)."""
+    for el in range(dV.shape[0]):
+        _stresses_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out,
+                       alpha_out, status)
+
+
+def _stresses_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out, alpha_out,
+                      status):
+    nq = dV.shape[1]
     na = Gam.shape[2]
-    for ie in nb.prange(ne):
-        el = ie  # stages inline with a parameter named el: keep the loop index apart
-        w0 = stage_workspace(s0, nq)  # separate statements: a tuple of arrays halves the speed
-        w1 = stage_workspace(s1, nq)
-        w2 = stage_workspace(s2, nq)
-        w3 = stage_workspace(s3, nq)
-        _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
-        E = np.empty(6)
-        dE = np.empty((6, 48))
-        S = np.empty(6)
-        C = np.empty((6, 6))
-        L = np.empty(SCRATCH)
-        Eall = np.empty((nq, 6))
-        for q in range(nq):
-            _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
-            for I in range(6):
-                Eall[q, I] = E[I]
-        if na > 0:
-            if given:
-                for q in range(nq):
-                    for I in range(6):
-                        for a in range(na):
-                            Eall[q, I] += Gam[q, I, a] * alpha_in[el, a]
-            else:
-                alpha = np.zeros(na)
-                status[el] = condense(Eall, Gam, dV[el], index[el], code, Dt, P, alpha)
-                if status[el] < 0:
-                    continue
-                for a in range(na):
-                    alpha_out[el, a] = alpha[a]
-        for q in range(nq):
-            for I in range(6):
-                E[I] = Eall[q, I]
-            law_point(code[index[el, q]], Dt, P, index[el, q], E, S, C, L, False)
-            for I in range(6):
-                E_out[el, q, I] = E[I]
-                S_out[el, q, I] = S[I]
+    w0 = stage_workspace(s0, nq)  # separate statements: a tuple of arrays halves the speed
+    w1 = stage_workspace(s1, nq)
+    w2 = stage_workspace(s2, nq)
+    w3 = stage_workspace(s3, nq)
+    _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
+    E = np.empty(6)
+    dE = np.empty((6, 48))
+    S = np.empty(6)
+    C = np.empty((6, 6))
+    L = np.empty(SCRATCH)
+    Eall = np.empty((nq, 6))
+    for q in range(nq):
+        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
+        for I in range(6):
+            Eall[q, I] = E[I]
+    if na > 0:
+        if given:
+            for q in range(nq):
+                for I in range(6):
+                    for a in range(na):
+                        Eall[q, I] += Gam[q, I, a] * alpha_in[el, a]
+        else:
+            alpha = np.zeros(na)
+            status[el] = condense(Eall, Gam, dV[el], index[el], code, Dt, P, alpha)
+            if status[el] < 0:
+                return
+            for a in range(na):
+                alpha_out[el, a] = alpha[a]
+    for q in range(nq):
+        for I in range(6):
+            E[I] = Eall[q, I]
+        law_point(code[index[el, q]], Dt, P, index[el, q], E, S, C, L, False)
+        for I in range(6):
+            E_out[el, q, I] = E[I]
+            S_out[el, q, I] = S[I]
+
+
+_stresses_inline = nb.njit(inline="always")(_stresses_element)
+_stresses_call = nb.njit(fastmath=FMA, cache=True)(_stresses_element)
 
 
 @nb.njit(fastmath=FMA)
@@ -378,6 +412,14 @@ def _laws(laws):
     return laws.index, laws.code, laws.D, laws.params
 
 
+def _threaded(ne):
+    """Whether the kernels with a serial twin run their parallel form: numba set to more than
+    one thread and, outside a solver's threads context, a problem big enough for threads
+    (:func:`ancf.solvers.linear.threads_for`; ~12 unknowns per element)."""
+    from ..solvers.linear import threads_for
+    return nb.get_num_threads() > 1 and threads_for(12 * ne) > 1
+
+
 def response(sd, tables, laws, Gam, e_el, tangent=True):
     """F_e (e, 16, 3), tangent (e, 48, 48) or None, energy (e,) and the condensation status (e,)."""
     ne = e_el.shape[0]
@@ -387,7 +429,8 @@ def response(sd, tables, laws, Gam, e_el, tangent=True):
     W = np.zeros(ne)
     status = np.zeros(ne, dtype=np.int64)
     if Gam.shape[2]:
-        _response_enhanced(*sd, u, tables.dV, *_laws(laws), Gam, tangent, f, K, W, status)
+        kernel = _response_enhanced if _threaded(ne) else _response_enhanced_serial
+        kernel(*sd, u, tables.dV, *_laws(laws), Gam, tangent, f, K, W, status)
     else:
         _response(*sd, u, tables.dV, *_laws(laws), tangent, f, K, W)
     return f.reshape(ne, 16, 3), (K if tangent else None), W, status
@@ -404,7 +447,8 @@ def stresses(sd, tables, laws, Gam, e_el, alpha=None):
     given = alpha is not None
     alpha_in = np.ascontiguousarray(alpha, dtype=float) if given else alpha_out
     status = np.zeros(ne, dtype=np.int64)
-    _stresses(*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, E, S, alpha_out, status)
+    kernel = _stresses if _threaded(len(u)) else _stresses_serial
+    kernel(*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, E, S, alpha_out, status)
     return E, S, alpha_out, status
 
 
