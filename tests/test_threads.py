@@ -1,7 +1,8 @@
 """The compiled kernels' parallel element loops give the results of one thread (the suite runs
 on one thread, see conftest.py; this runs a separate process on two). Slow on a fresh machine:
-it compiles the parallel form of the enhanced-strain kernel (~40 s), which nothing else in the
-default run needs (small models run its serial twin)."""
+it compiles the parallel forms of the kernels that have a serial twin (enhanced strains,
+stresses, discrete gradient; ~1 min), which nothing else in the default run needs (small models
+run the twins)."""
 import os
 import subprocess
 import sys
@@ -18,14 +19,15 @@ for element in ("P48", "P48ans-eas"):
     model = ancf.Model(ancf.rectangle(1, 1, 8, 8, 0.01), ancf.Material(2.1e11, 0.3, 7850.0), element=element)
     e = model.e0 + 1e-3 * rng.standard_normal(model.n_dof)
     rows = {}
+    e2 = e + 1e-4 * rng.standard_normal(model.n_dof)
     for threads in (1, 2):
         with threads_context(threads):  # as the solvers set it: small models get parallel kernels too
             assert numba.get_num_threads() == threads
             F, K, W = model.internal(e)
-        rows[threads] = (F, K.toarray(), W)
-    out[element] = [float(np.abs(rows[1][0] - rows[2][0]).max() / np.abs(rows[1][0]).max()),
-                    float(np.abs(rows[1][1] - rows[2][1]).max() / np.abs(rows[1][1]).max()),
-                    abs(rows[1][2] - rows[2][2]) / rows[1][2]]
+            Fd = model.algorithmic_forces(e, e2)  # the discrete gradient's kernel
+            S = model.strains_and_stresses(e)[1]  # the stress kernel
+        rows[threads] = (F, K.toarray(), Fd, S)
+    out[element] = [float(np.abs(a - b).max() / np.abs(a).max()) for a, b in zip(rows[1], rows[2])]
 print(json.dumps(out))
 """
 

@@ -205,6 +205,14 @@ def _response(s0, s1, s2, s3, u, dV, index, code, Dt, P, tangent, f, K, W):
             finish_tangent(K, Kg, el)
 
 
+def _twins(element):
+    """An element function compiled twice: inlined into a kernel's parallel loop (numba's
+    non-aliasing body) and as a cached call for the kernel's serial twin, which compiles in about
+    half the time and, for these kernels, runs as fast on one thread (measured). Used where one
+    thread is the rule (small models, the test suite): :func:`_threaded` picks the twin."""
+    return nb.njit(inline="always")(element), nb.njit(fastmath=FMA, cache=True)(element)
+
+
 @nb.njit(parallel=True, fastmath=FMA, cache=True)
 def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
     """With enhanced modes Gamma (q, 6, n_a): all strains first, the parameters condensed, then
@@ -215,8 +223,8 @@ def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, 
 
 @nb.njit(fastmath=FMA, cache=True)
 def _response_enhanced_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
-    """The same on one thread: the element a call (compiles in half the time of the parallel
-    kernel, 24 s against 42 s for P48ans-eas, and runs as fast on one thread, measured)."""
+    """The same on one thread, the element a call (:func:`_twins`; P48ans-eas: compiles in 24 s
+    instead of 42 s)."""
     for el in range(dV.shape[0]):
         _enhanced_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status)
 
@@ -286,8 +294,7 @@ def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangen
     finish_tangent(K, Kg, el)
 
 
-_enhanced_inline = nb.njit(inline="always")(_enhanced_element)
-_enhanced_call = nb.njit(fastmath=FMA, cache=True)(_enhanced_element)
+_enhanced_inline, _enhanced_call = _twins(_enhanced_element)
 
 
 @nb.njit(parallel=True, fastmath=FMA, cache=True)
@@ -300,7 +307,7 @@ def _stresses(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, E
 
 @nb.njit(fastmath=FMA, cache=True)
 def _stresses_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out, alpha_out, status):
-    """The same on one thread, the element a call (as _response_enhanced_serial)."""
+    """The same on one thread, the element a call (:func:`_twins`)."""
     for el in range(dV.shape[0]):
         _stresses_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out,
                        alpha_out, status)
@@ -347,8 +354,7 @@ def _stresses_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_
             S_out[el, q, I] = S[I]
 
 
-_stresses_inline = nb.njit(inline="always")(_stresses_element)
-_stresses_call = nb.njit(fastmath=FMA, cache=True)(_stresses_element)
+_stresses_inline, _stresses_call = _twins(_stresses_element)
 
 
 @nb.njit(fastmath=FMA)
@@ -365,47 +371,61 @@ def _state_strains(s0, s1, s2, s3, el, u, w0, w1, w2, w3, Eall, dE):
 
 @nb.njit(parallel=True, fastmath=FMA, cache=True)
 def _algorithmic(s0, s1, s2, s3, ua, ub, um, dV, index, code, Dt, P, Gam, f, status):
-    ne, nq = dV.shape
+    """The discrete gradient's forces (Model.algorithmic_forces)."""
+    for ie in nb.prange(dV.shape[0]):
+        _algorithmic_inline(s0, s1, s2, s3, ie, ua, ub, um, dV, index, code, Dt, P, Gam, f, status)
+
+
+@nb.njit(fastmath=FMA, cache=True)
+def _algorithmic_serial(s0, s1, s2, s3, ua, ub, um, dV, index, code, Dt, P, Gam, f, status):
+    """The same on one thread, the element a call (:func:`_twins`)."""
+    for el in range(dV.shape[0]):
+        _algorithmic_call(s0, s1, s2, s3, el, ua, ub, um, dV, index, code, Dt, P, Gam, f, status)
+
+
+def _algorithmic_element(s0, s1, s2, s3, el, ua, ub, um, dV, index, code, Dt, P, Gam, f, status):
+    nq = dV.shape[1]
     na = Gam.shape[2]
-    for ie in nb.prange(ne):
-        el = ie  # stages inline with a parameter named el: keep the loop index apart
-        w0 = stage_workspace(s0, nq)  # separate statements: a tuple of arrays halves the speed
-        w1 = stage_workspace(s1, nq)
-        w2 = stage_workspace(s2, nq)
-        w3 = stage_workspace(s3, nq)
-        Ea = np.empty((nq, 6))
-        Eb = np.empty((nq, 6))
-        E = np.empty(6)
-        Em = np.empty(6)
-        E1 = np.empty(6)
-        E2 = np.empty(6)
-        dE = np.empty((6, 48))
-        S = np.empty(6)
-        C = np.empty((6, 6))
-        L = np.empty(SCRATCH)
-        _state_strains(s0, s1, s2, s3, el, ua, w0, w1, w2, w3, Ea, dE)
-        _state_strains(s0, s1, s2, s3, el, ub, w0, w1, w2, w3, Eb, dE)
-        if na > 0:
-            alpha = np.zeros(na)
-            sa = condense(Ea, Gam, dV[el], index[el], code, Dt, P, alpha)
-            sb = condense(Eb, Gam, dV[el], index[el], code, Dt, P, alpha)
-            status[el] = min(sa, sb)
-            if status[el] < 0:
-                continue
-        _element(s0, s1, s2, s3, el, um, w0, w1, w2, w3)
-        for q in range(nq):
-            _point(s0, s1, s2, s3, el, q, um, w0, w1, w2, w3, E, dE)
+    w0 = stage_workspace(s0, nq)  # separate statements: a tuple of arrays halves the speed
+    w1 = stage_workspace(s1, nq)
+    w2 = stage_workspace(s2, nq)
+    w3 = stage_workspace(s3, nq)
+    Ea = np.empty((nq, 6))
+    Eb = np.empty((nq, 6))
+    E = np.empty(6)
+    Em = np.empty(6)
+    E1 = np.empty(6)
+    E2 = np.empty(6)
+    dE = np.empty((6, 48))
+    S = np.empty(6)
+    C = np.empty((6, 6))
+    L = np.empty(SCRATCH)
+    _state_strains(s0, s1, s2, s3, el, ua, w0, w1, w2, w3, Ea, dE)
+    _state_strains(s0, s1, s2, s3, el, ub, w0, w1, w2, w3, Eb, dE)
+    if na > 0:
+        alpha = np.zeros(na)
+        sa = condense(Ea, Gam, dV[el], index[el], code, Dt, P, alpha)
+        sb = condense(Eb, Gam, dV[el], index[el], code, Dt, P, alpha)
+        status[el] = min(sa, sb)
+        if status[el] < 0:
+            return
+    _element(s0, s1, s2, s3, el, um, w0, w1, w2, w3)
+    for q in range(nq):
+        _point(s0, s1, s2, s3, el, q, um, w0, w1, w2, w3, E, dE)
+        for I in range(6):
+            E1[I] = Ea[q, I]
+            E2[I] = Eb[q, I]
+        k = index[el, q]
+        discrete_gradient(code[k], Dt, P, k, E1, E2, S, C, L, Em)
+        w = dV[el, q]
+        for m in range(48):
+            acc = 0.0
             for I in range(6):
-                E1[I] = Ea[q, I]
-                E2[I] = Eb[q, I]
-            k = index[el, q]
-            discrete_gradient(code[k], Dt, P, k, E1, E2, S, C, L, Em)
-            w = dV[el, q]
-            for m in range(48):
-                acc = 0.0
-                for I in range(6):
-                    acc += S[I] * dE[I, m]
-                f[el, m] += w * acc
+                acc += S[I] * dE[I, m]
+            f[el, m] += w * acc
+
+
+_algorithmic_inline, _algorithmic_call = _twins(_algorithmic_element)
 
 
 def _laws(laws):
@@ -459,5 +479,6 @@ def algorithmic(sd, tables, laws, Gam, ea_el, eb_el):
     ub = np.ascontiguousarray(eb_el - tables.e0_el)
     f = np.zeros((ne, 48))
     status = np.zeros(ne, dtype=np.int64)
-    _algorithmic(*sd, ua, ub, np.ascontiguousarray(0.5 * (ua + ub)), tables.dV, *_laws(laws), Gam, f, status)
+    kernel = _algorithmic if _threaded(len(ua)) else _algorithmic_serial
+    kernel(*sd, ua, ub, np.ascontiguousarray(0.5 * (ua + ub)), tables.dV, *_laws(laws), Gam, f, status)
     return f.reshape(ne, 16, 3), status
