@@ -432,12 +432,10 @@ def _laws(laws):
     return laws.index, laws.code, laws.D, laws.params
 
 
-def _threaded(ne):
-    """Whether the kernels with a serial twin run their parallel form: numba set to more than
-    one thread and, outside a solver's threads context, a problem big enough for threads
-    (:func:`ancf.solvers.linear.threads_for`; ~12 unknowns per element)."""
-    from ..solvers.linear import threads_for
-    return nb.get_num_threads() > 1 and threads_for(12 * ne) > 1
+def _threaded():
+    """Whether the kernels with a serial twin run their parallel form: numba set to more than one
+    thread (the solvers set it by problem size, :func:`ancf.solvers.linear.threads_for`)."""
+    return nb.get_num_threads() > 1
 
 
 def response(sd, tables, laws, Gam, e_el, tangent=True):
@@ -449,7 +447,7 @@ def response(sd, tables, laws, Gam, e_el, tangent=True):
     W = np.zeros(ne)
     status = np.zeros(ne, dtype=np.int64)
     if Gam.shape[2]:
-        kernel = _response_enhanced if _threaded(ne) else _response_enhanced_serial
+        kernel = _response_enhanced if _threaded() else _response_enhanced_serial
         kernel(*sd, u, tables.dV, *_laws(laws), Gam, tangent, f, K, W, status)
     else:
         _response(*sd, u, tables.dV, *_laws(laws), tangent, f, K, W)
@@ -467,7 +465,7 @@ def stresses(sd, tables, laws, Gam, e_el, alpha=None):
     given = alpha is not None
     alpha_in = np.ascontiguousarray(alpha, dtype=float) if given else alpha_out
     status = np.zeros(ne, dtype=np.int64)
-    kernel = _stresses if _threaded(len(u)) else _stresses_serial
+    kernel = _stresses if _threaded() else _stresses_serial
     kernel(*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, E, S, alpha_out, status)
     return E, S, alpha_out, status
 
@@ -479,6 +477,6 @@ def algorithmic(sd, tables, laws, Gam, ea_el, eb_el):
     ub = np.ascontiguousarray(eb_el - tables.e0_el)
     f = np.zeros((ne, 48))
     status = np.zeros(ne, dtype=np.int64)
-    kernel = _algorithmic if _threaded(len(ua)) else _algorithmic_serial
+    kernel = _algorithmic if _threaded() else _algorithmic_serial
     kernel(*sd, ua, ub, np.ascontiguousarray(0.5 * (ua + ub)), tables.dV, *_laws(laws), Gam, f, status)
     return f.reshape(ne, 16, 3), status
