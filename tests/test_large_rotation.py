@@ -24,8 +24,8 @@ def _tip(mesh, e):
 def test_roll_up_on_coarse_meshes(nx, fraction, bound):
     """The issue's bounds (16 x 1 full circle < 3 % of L, 32 x 1 < 1 %, half circle 16 x 1 < 1 %,
     8 x 1 < 3 %); measured 0.004, 0.11, 0.03 and 0.12 % (the former element: 20, 1.9, 8 and 46 %).
-    Beyond ~32 x 1 the miss settles at 0.14 % of L: the converged answer of the 3D continuum
-    with this load (128 x 1 and 256 x 1 agree to 1e-6 L), not a discretisation error."""
+    Refined, the miss approaches 0.14 % of L (0.109 % at 32 x 1, 0.133 % at 256 x 1): the
+    converged answer of the 3D continuum with this load, not a discretisation error."""
     miss = lr.roll_up(nx, fraction=fraction)
     print(f"roll-up {nx} x 1 at {fraction} of the full circle: miss {100 * miss:.3f} % of L")
     assert miss < bound

@@ -92,10 +92,11 @@ def test_thin_cantilever_follows_the_elastica(nu):
 
 def test_roll_up_of_a_narrow_strip_closes_with_poisson_ratio():
     """Free edges, square section (b = H, so beam theory holds), nu = 0.3: M = 2 pi EI / L rolls
-    the 64 x 1 strip into a circle; the tip returns within 0.25 % of L. What remains (0.16 %,
-    the same with 32 x 1 and 128 x 1, 0.20 % with nu = 0) is the 3D continuum's answer under
-    this load, about (kappa H)^2 / 2 of the rotation at kappa H = 0.063, not a discretisation
-    error (tests/test_large_rotation.py, docs/locking-free.md)."""
+    the 64 x 1 strip into a circle; the tip returns within 0.25 % of L (measured 0.13 %, 32 x 1
+    0.03 %; before the shear stabilisation 0.16 % on both, the 3D continuum's answer under this
+    load, about (kappa H)^2 / 2 of the rotation at kappa H = 0.063: these elements are about as
+    long as thick, where the stabilisation keeps much of the Green shear; tests/test_large_rotation.py,
+    docs/locking-free.md)."""
     L, b, H, E = 1.0, 0.01, 0.01, 2.1e11
     mesh = ancf.rectangle(L, b, 64, 1, H)
     model = ancf.Model(mesh, ancf.Material(E, 0.3), element="P48ans-eas")

@@ -198,12 +198,14 @@ def test_hinged_roof_snaps_through_past_both_limit_points():
     assert w[-1] == pytest.approx(ref_end, rel=0.02)
 
 
+@pytest.mark.slow
 def test_thin_hinged_roof_snaps_back():
     """h = 6.35 mm, a quarter in 12 x 12 elements: after the upper limit point the deflection
     turns back (snap-back), the load passes below zero to a lower limit, and the path then rises
     past P_max. Against Sze, Liu & Lo (2004), Table 9d (24 x 24 S4R): both limit loads and both
     turning deflections within 2 %, the deflection at P_max within 3 %. (8 x 8: the lower limit
-    is 4.3 % low, -0.1344 against -0.1288; 12 x 12: 1.2 %.)"""
+    is 4.3 % low, -0.1343 against -0.1288; 12 x 12: 1.2 %.) Slow (~10 s): the snap-through roof
+    above keeps the path through limit points in the default run."""
     result, w = _roof(6.35, n=12)
     assert result.converged and result.stopped == "load_factor"
     loads = pb.extrema(result.load_factors, w)
