@@ -15,10 +15,6 @@ from ancf.studies import large_rotation as lr
 from ancf.studies.large_rotation import end_force_elastica as elastica_tip
 
 
-def _tip(mesh, e):
-    return np.mean([e[12 * k:12 * k + 3] for k in mesh.edge("x1")], axis=0)
-
-
 @pytest.mark.parametrize("nx, fraction, bound", [(16, 1.0, 0.03), (32, 1.0, 0.01), (16, 0.5, 0.01),
                                                   (8, 0.5, 0.03)])
 def test_roll_up_on_coarse_meshes(nx, fraction, bound):
@@ -151,7 +147,7 @@ def test_released_strip_under_gravity_on_16_elements():
         model.fix(mesh.edge("x0"), "all")
         model.add_gravity()
         e = model.integrate(0.2, 5e-4).e[-1]
-        return _tip(mesh, e) - _tip(mesh, model.e0)
+        return lr.edge_mean(mesh, e) - lr.edge_mean(mesh, model.e0)
     coarse, fine = tip_at(16), tip_at(64)
     print(f"released strip at t = 0.2 s: tip displacement 16 x 1 {coarse}, 64 x 1 {fine}")
     assert np.linalg.norm(coarse - fine) < 0.01 * np.linalg.norm(fine)

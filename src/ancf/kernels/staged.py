@@ -208,7 +208,8 @@ def _response(s0, s1, s2, s3, u, dV, index, code, Dt, P, tangent, f, K, W):
 def _twins(element):
     """An element function compiled twice: inlined into a kernel's parallel loop (numba's
     non-aliasing body) and as a cached call for the kernel's serial twin, which compiles in about
-    half the time and, for these kernels, runs as fast on one thread (measured). Used where one
+    half the time; on one thread it takes 1.0-1.05x the parallel form's time for P48ans-eas,
+    1.2x (discrete gradient) and 1.4x (stresses, milliseconds) for P48 (measured). Used where one
     thread is the rule (small models, the test suite): :func:`_threaded` picks the twin."""
     return nb.njit(inline="always")(element), nb.njit(fastmath=FMA, cache=True)(element)
 

@@ -58,6 +58,7 @@ def check_time_inputs(dt, t_end, output_every, checkpoint_every):
         if int(val) != val or val < 1:
             raise InputError(f"{name} = {val!r}: must be a positive integer")
 
+
 def integrate(model, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=None, v_init=None, loads=None,
               prescribed=None, rayleigh=None, output_every=1, points=None, checkpoint=None, checkpoint_every=100,
               resume=None, progress=None, newton_tol=1e-8, max_iter=20, max_cuts=8, backend=None,

@@ -64,7 +64,8 @@ def _trapezoid(y, x):
     return np.trapezoid(y, x) if hasattr(np, "trapezoid") else np.trapz(y, x)
 
 
-def _edge_mean(mesh, e, edge="x1"):
+def edge_mean(mesh, e, edge="x1"):
+    """Mean position of the nodes of ``edge`` in the coordinates e (3,)."""
     return np.mean([e[12 * k:12 * k + 3] for k in mesh.edge(edge)], axis=0)
 
 
@@ -89,7 +90,7 @@ def roll_up(nx, element="P48ans-eas", fraction=1.0):
     r = model.solve_static(steps=max(8, int(24 * fraction)))
     R = EI / M
     exact = np.array([R * np.sin(L / R), STRIP["b"] / 2, R * (1 - np.cos(L / R))])
-    return float(np.linalg.norm(_edge_mean(mesh, r.e) - exact) / L)
+    return float(np.linalg.norm(edge_mean(mesh, r.e) - exact) / L)
 
 
 def elastica(nx, element="P48ans-eas", k=4.0, length=10.0):
@@ -99,7 +100,7 @@ def elastica(nx, element="P48ans-eas", k=4.0, length=10.0):
     for n in mesh.edge("x1"):
         model.add_point_force(n, (0, 0, -P / 2))
     r = model.solve_static(steps=8)
-    d = _edge_mean(mesh, r.e) - _edge_mean(mesh, model.e0)
+    d = edge_mean(mesh, r.e) - edge_mean(mesh, model.e0)
     return (-d[2] / length, -d[0] / length), end_force_elastica(k)
 
 
@@ -116,10 +117,10 @@ def quarter_ring(nx, element="P48ans-eas", R=10.0):
     model.fix(mesh.edge("x0"), "all")
     model.add_end_moment(mesh.edge("x1"), strip_EI() / R, (0, -1, 0))
     r = model.solve_static(steps=8)
-    p0 = _edge_mean(mesh, model.e0, "x0")
+    p0 = edge_mean(mesh, model.e0, "x0")
     t0 = np.array([np.cos(-np.pi / 4), 0.0, -np.sin(-np.pi / 4)])  # the tangent at the clamped end
     exact = p0 + R * np.pi / 2 * t0
-    return float(np.linalg.norm(_edge_mean(mesh, r.e) - exact) / (R * np.pi / 2))
+    return float(np.linalg.norm(edge_mean(mesh, r.e) - exact) / (R * np.pi / 2))
 
 
 def wide_plate(nx, element="P48ans-eas", thickness=1.0, ny=1):
