@@ -193,18 +193,54 @@ def test_upper_triangle_for_pardiso_equals_scipys_triu():
 
 # -- the solver layer: system contract, Newton, counters, options ------------------------------
 def test_newton_counts_its_work_and_reuses_the_symbolic_analysis():
-    """Full Newton on the end-moment roll-up: one tangent and one factorisation per correction
-    (none at a converged iterate), a single symbolic analysis for all of them (the pattern
-    never changes), and one final substitution per step beyond the corrections."""
+    """Full Newton on the end-moment roll-up: one factorisation per correction, every state
+    evaluated once (forces and tangent in one kernel call where the state needs a tangent, the
+    forces alone where quadratic convergence predicts it converged), a single symbolic analysis
+    for all of them (the pattern never changes), and one final substitution per step beyond
+    the corrections."""
     mesh, model, EI = cantilever_strip(8)
     model.add_end_moment(mesh.edge("x1"), np.pi * EI, (0, -1, 0))
     result = model.solve_static(steps=4, newton="full")
     c = result.counters
     assert c.steps == 4 and c.cutbacks == 0
     assert c.iterations == result.iterations
-    assert c.assemblies == c.factorizations == c.iterations
+    assert c.factorizations == c.iterations
+    # each step evaluates its start and one state per correction, each once
+    assert c.assemblies + c.residuals == c.iterations + c.steps
+    assert c.iterations <= c.assemblies < c.iterations + c.steps  # a converged iterate mostly without tangent
     assert c.analyses == 1
     assert c.solves == c.iterations + c.steps  # the final correction of each step
+
+
+def test_full_newton_evaluates_each_state_once_with_the_same_result(monkeypatch):
+    """Forces and tangent of an iterate in one kernel call (Newton.fuse) give bit for bit the
+    state of separate calls, with fewer kernel calls: one per state instead of a forces call
+    per state plus a tangent call per correction."""
+    from ancf.solvers.newton import Newton
+    calls = {}
+
+    def solve(fuse):
+        mesh, model, EI = cantilever_strip(8)
+        model.add_end_moment(mesh.edge("x1"), np.pi * EI, (0, -1, 0))
+        internal = model.internal
+        n = [0]
+
+        def counted(*args, **kwargs):
+            n[0] += 1
+            return internal(*args, **kwargs)
+
+        model.internal = counted
+        monkeypatch.setattr(Newton, "fuse", fuse)
+        result = model.solve_static(steps=4, newton="full")
+        calls[fuse] = n[0]
+        return result
+
+    fused, separate = solve(True), solve(False)
+    np.testing.assert_array_equal(fused.e, separate.e)
+    assert fused.iterations == separate.iterations
+    c = separate.counters
+    assert calls[False] == c.iterations + (c.iterations + c.steps)  # tangents + residuals
+    assert calls[True] == c.iterations + c.steps  # one per state
 
 
 def test_auto_newton_keeps_the_factorisation_and_reaches_the_full_newton_state():

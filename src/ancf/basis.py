@@ -128,8 +128,11 @@ class Tables:
         self.S, self.dS = np.empty((ne, nq, 16)), np.empty((ne, nq, 16, 3))
         self.J0, self.R, self.R0 = (np.empty((ne, nq, 3, 3)) for _ in range(3))
         self.B, det = np.empty((ne, nq, 16, 3)), np.empty((ne, nq))
-        build_tables(np.ascontiguousarray(S_par.reshape(nq, 4, 4)), np.ascontiguousarray(dS_par.reshape(nq, 4, 4, 3)),
-                     np.ascontiguousarray(mesh.J, dtype=float), self.e0_el, self.S, self.dS, self.J0, det,
-                     self.R, self.B, self.R0)
+        args = (np.ascontiguousarray(S_par.reshape(nq, 4, 4)), np.ascontiguousarray(dS_par.reshape(nq, 4, 4, 3)),
+                np.ascontiguousarray(mesh.J, dtype=float), self.e0_el, self.S, self.dS, self.J0, det,
+                self.R, self.B, self.R0)
+        from .kernels.notice import announce
+        announce(build_tables, args, "the quadrature-table kernel", 15.0)
+        build_tables(*args)
         return det
 

@@ -241,7 +241,8 @@ class ElementSet:
         energy [J] per element. Shape: e_el (e, 16, 3) -> (e, 16, 3), (e, 48, 48) or None, (e,)."""
         if self.kernel == "compiled":
             from ..kernels import staged
-            f, K, W, status = staged.response(self._compiled(), self.tables, self.laws, self.Gamma, e_el, tangent)
+            f, K, W, status = staged.response(self._compiled(), self.tables, self.laws, self.Gamma, e_el, tangent,
+                                                self.variant.name)
             return self._failed(status, f, K, W)
         return self._response_numpy(e_el, tangent)
 
@@ -253,7 +254,8 @@ class ElementSet:
             return np.zeros((len(e_el), 0))
         if self.kernel == "compiled":
             from ..kernels import staged
-            _, _, alpha, status = staged.stresses(self._compiled(), self.tables, self.laws, self.Gamma, e_el, None)
+            _, _, alpha, status = staged.stresses(self._compiled(), self.tables, self.laws, self.Gamma, e_el, None,
+                                              label=self.variant.name)
             return self._failed(status, alpha)[0]
         E, _ = self.variant.strain.strain(self.tables, self.data, e_el)
         return self._condense(E)[0]
@@ -264,7 +266,8 @@ class ElementSet:
         alpha = self.parent.enhanced_parameters(e_el) if (self.parent is not None and self.n_enhanced) else None
         if self.kernel == "compiled":
             from ..kernels import staged
-            E, S, _, status = staged.stresses(self._compiled(), self.tables, self.laws, self.Gamma, e_el, alpha)
+            E, S, _, status = staged.stresses(self._compiled(), self.tables, self.laws, self.Gamma, e_el, alpha,
+                                              label=self.variant.name)
             return self._failed(status, E, S)
         E, dE = self.variant.strain.strain(self.tables, self.data, e_el)
         if self.n_enhanced:
@@ -297,7 +300,8 @@ class ElementSet:
         modes, for linear laws; to third order in the step otherwise (docs/materials.md). [N]"""
         if self.kernel == "compiled":
             from ..kernels import staged
-            f, status = staged.algorithmic(self._compiled(), self.tables, self.laws, self.Gamma, ea_el, eb_el)
+            f, status = staged.algorithmic(self._compiled(), self.tables, self.laws, self.Gamma, ea_el, eb_el,
+                                           self.variant.name)
             return self._failed(status, f)[0]
         strain = self.variant.strain
         Ea, _ = strain.strain(self.tables, self.data, ea_el)

@@ -20,6 +20,7 @@ from numba.core.errors import NumbaIRAssumptionWarning
 from ..elements.bound import MAXIT, TOL
 from .green_numba import FMA, finish_tangent
 from .laws_numba import SCRATCH, discrete_gradient, law_point
+from .notice import announce
 from .stages import (stage_element, stage_geometric_element, stage_geometric_point, stage_point,
                      stage_workspace)
 
@@ -439,23 +440,36 @@ def _threaded():
     return nb.get_num_threads() > 1
 
 
-def response(sd, tables, laws, Gam, e_el, tangent=True):
-    """F_e (e, 16, 3), tangent (e, 48, 48) or None, energy (e,) and the condensation status (e,)."""
+#: compile times of the kernels from a cold cache on a 2-core machine [s] (for the notice)
+COMPILE_SECONDS = {_response: 15.0, _response_enhanced: 45.0, _response_enhanced_serial: 25.0,
+                   _stresses: 15.0, _stresses_serial: 8.0, _algorithmic: 20.0, _algorithmic_serial: 10.0}
+
+
+def _run(kernel, what, label, args):
+    """Call a kernel, saying first in one line when the call compiles (:mod:`.notice`)."""
+    announce(kernel, args, f"the {label + ' ' if label else ''}{what} kernel", COMPILE_SECONDS[kernel])
+    kernel(*args)
+
+
+def response(sd, tables, laws, Gam, e_el, tangent=True, label=""):
+    """F_e (e, 16, 3), tangent (e, 48, 48) or None, energy (e,) and the condensation status (e,);
+    ``label``: the variant's name (for the compile notice)."""
     ne = e_el.shape[0]
     u = np.ascontiguousarray(e_el - tables.e0_el)
     f = np.zeros((ne, 48))
     K = np.zeros((ne, 48, 48)) if tangent else np.zeros((1, 1, 1))
     W = np.zeros(ne)
     status = np.zeros(ne, dtype=np.int64)
+    what = "element (forces and tangent)"
     if Gam.shape[2]:
         kernel = _response_enhanced if _threaded() else _response_enhanced_serial
-        kernel(*sd, u, tables.dV, *_laws(laws), Gam, tangent, f, K, W, status)
+        _run(kernel, what, label, (*sd, u, tables.dV, *_laws(laws), Gam, tangent, f, K, W, status))
     else:
-        _response(*sd, u, tables.dV, *_laws(laws), tangent, f, K, W)
+        _run(_response, what, label, (*sd, u, tables.dV, *_laws(laws), tangent, f, K, W))
     return f.reshape(ne, 16, 3), (K if tangent else None), W, status
 
 
-def stresses(sd, tables, laws, Gam, e_el, alpha=None):
+def stresses(sd, tables, laws, Gam, e_el, alpha=None, label=""):
     """E, S (e, q, 6) at the set's points, the condensed parameters (e, n_a) and the status; with
     ``alpha`` given (output points) the enhanced strain uses it instead of condensing here."""
     ne, nq = tables.dV.shape
@@ -466,18 +480,18 @@ def stresses(sd, tables, laws, Gam, e_el, alpha=None):
     given = alpha is not None
     alpha_in = np.ascontiguousarray(alpha, dtype=float) if given else alpha_out
     status = np.zeros(ne, dtype=np.int64)
-    kernel = _stresses if _threaded() else _stresses_serial
-    kernel(*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, E, S, alpha_out, status)
+    _run(_stresses if _threaded() else _stresses_serial, "stresses", label,
+         (*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, E, S, alpha_out, status))
     return E, S, alpha_out, status
 
 
-def algorithmic(sd, tables, laws, Gam, ea_el, eb_el):
+def algorithmic(sd, tables, laws, Gam, ea_el, eb_el, label=""):
     """Discrete-gradient elastic force per element (e, 16, 3) and the condensation status."""
     ne = ea_el.shape[0]
     ua = np.ascontiguousarray(ea_el - tables.e0_el)
     ub = np.ascontiguousarray(eb_el - tables.e0_el)
     f = np.zeros((ne, 48))
     status = np.zeros(ne, dtype=np.int64)
-    kernel = _algorithmic if _threaded() else _algorithmic_serial
-    kernel(*sd, ua, ub, np.ascontiguousarray(0.5 * (ua + ub)), tables.dV, *_laws(laws), Gam, f, status)
+    _run(_algorithmic if _threaded() else _algorithmic_serial, "discrete-gradient forces", label,
+         (*sd, ua, ub, np.ascontiguousarray(0.5 * (ua + ub)), tables.dV, *_laws(laws), Gam, f, status))
     return f.reshape(ne, 16, 3), status

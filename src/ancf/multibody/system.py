@@ -117,6 +117,14 @@ class MechanismSystem(System):
     def n(self):
         return len(self.free)
 
+    @property
+    def prefetch(self):
+        return self.plate.prefetch
+
+    @prefetch.setter
+    def prefetch(self, value):
+        self.plate.prefetch = value
+
     # -- forces -------------------------------------------------------------------------------
     def forces(self, q):
         """Internal forces on all coordinates: the plate's elastic forces and the springs'. [N]"""

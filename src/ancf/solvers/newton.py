@@ -40,6 +40,12 @@ derivative of the potential energy along dx: the energy line search of Crisfield
 on [0, 1] (Illinois), at most ``max_backtracks`` residual evaluations; the residual of the
 accepted point is the next iteration's, so a full step costs nothing extra.
 
+Full Newton evaluates forces and tangent of an iterate in one kernel call (the system's
+``prefetch``) where the iterate will need the tangent: every iterate but one that quadratic
+convergence predicts converged. The forces alone cost 0.2-0.4 of forces and tangent, so this
+saves that fraction of a kernel call per correction; a wrong prediction costs nothing more
+than before (forces now, the tangent in a second call).
+
 Every strategy ends a converged solve with one more correction by the held factorisation
 from the last (already evaluated) residual, when that factorisation has just reduced the
 residual: a substitution only, which takes a linearly converging iteration from the tolerance
@@ -87,6 +93,7 @@ class Newton:
     """
 
     QUADRATIC = 2.0  # auto: iterations a new tangent needs from a residual near convergence
+    fuse = True  # full: forces and tangent of an iterate in one kernel call (module docstring)
 
     @staticmethod
     def default_refresh_cost(n):
@@ -130,6 +137,21 @@ class Newton:
 
     def solve(self, problem, x):
         """Iterate on x in place; returns a :class:`NewtonResult`."""
+        system = getattr(problem, "system", None) if self.strategy == "full" else None
+        try:
+            return self._solve(problem, x, system)
+        finally:
+            if system is not None:
+                system.prefetch = False
+
+    def _tangent_expected(self, hist):
+        """Full Newton: will the state of the next residual need a tangent? Yes unless quadratic
+        convergence predicts it converged: r_(k+1) ~ r_k^3 / r_(k-1)^2 below the tolerance."""
+        if not self.fuse or len(hist) < 2 or hist[-2] <= 0.0:
+            return self.fuse
+        return hist[-1] ** 3 / hist[-2] ** 2 > self.tol
+
+    def _solve(self, problem, x, system):
         hist = []
         tangents = 0
         small = False
@@ -138,6 +160,8 @@ class Newton:
         pending = None  # the residual at x, already evaluated by the line search
         self._stale_failed = False  # auto: a held matrix has increased the residual in this solve
         for it in range(self.max_iter + 1):
+            if system is not None and pending is None:  # one kernel call for forces and tangent
+                system.prefetch = self._tangent_expected(hist)
             R, ref = problem.residual(x) if pending is None else pending
             pending = None
             if self.refresh_cost is None:

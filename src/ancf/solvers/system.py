@@ -5,7 +5,8 @@ the model through a :class:`System`: the serial one here (CSR matrices, a direct
 factorisation) and the distributed one of :mod:`ancf.petsc` (element partition over MPI,
 KSP solves) implement the same methods:
 
-- ``forces(e)``: the elastic forces F_e(e) (n_dof,) [N];
+- ``forces(e)``: the elastic forces F_e(e) (n_dof,) [N] (with ``prefetch`` set, the tangent at
+  e is evaluated in the same kernel call and kept for a ``linearize(e)`` that follows);
 - ``linearize(e, terms, border=None)``: F_e(e), and the iteration matrix
   S = k K_t(e) - l K_L(e) + m M + k0 K_0 on the free coordinates (:class:`Terms` holds
   k, l, m, k0; K_t the elastic tangent, K_L the load stiffness of configuration-dependent
@@ -104,6 +105,10 @@ class System:
     free = None
     counters = None
     threads = None  # threads of the element kernels and the factorisation (None: as they are)
+    #: ``forces(e)`` evaluates the tangent at e together with the forces, for a ``linearize(e)``
+    #: expected next (Newton sets it where the next iteration needs a tangent; a system that
+    #: cannot profit ignores it)
+    prefetch = False
 
     # -- what every system provides ----------------------------------------------------
     def forces(self, e):
@@ -174,6 +179,8 @@ class SerialSystem(System):
         self._mass_lu = None
         self._K0 = None
         self._linearized = None
+        self._state = None  # (e, F_e, K_t or None) of the last evaluated state
+        self.prefetch = False  # forces(e) evaluates the tangent too (set by Newton "full")
 
     # -- matrices ------------------------------------------------------------------------
     @property
@@ -203,11 +210,25 @@ class SerialSystem(System):
         ok[ok] &= self._keys[pos[ok]] == key[ok]
         return pos if ok.all() else None
 
+    def _internal(self, e, tangent):
+        """F_e(e) and (with ``tangent``) K_t(e), each state evaluated once: the last state's
+        forces and tangent are kept, so a residual and the tangent at the same e (a Newton
+        iterate, the start of the next load step) cost one kernel call."""
+        c = self._state
+        if c is not None and (c[2] is not None or not tangent) and np.array_equal(c[0], e):
+            return c[1].copy(), c[2]
+        F, K, _ = self.model.internal(e, tangent=tangent)
+        if tangent:
+            self.counters.assemblies += 1
+        else:
+            self.counters.residuals += 1
+        self._state = (np.array(e, dtype=float), F.copy(), K)
+        return F, K
+
     def matrix(self, e, terms=Terms()):
         """The iteration matrix of ``terms`` at e on the free coordinates (CSR), and F_e(e)."""
         model = self.model
-        F, K, _ = model.internal(e, tangent=True)
-        self.counters.assemblies += 1
+        F, K = self._internal(e, True)
         data = K.data * terms.stiffness if terms.stiffness != 1.0 else K.data.copy()
         if terms.mass:
             data += terms.mass * self.M.data
@@ -227,8 +248,7 @@ class SerialSystem(System):
 
     # -- the contract ----------------------------------------------------------------------
     def forces(self, e):
-        self.counters.residuals += 1
-        return self.model.elastic_forces(e)
+        return self._internal(e, self.prefetch)[0]
 
     def linearize(self, e, terms=Terms(), border=None):
         S, F = self.matrix(e, terms)

@@ -1,0 +1,48 @@
+"""One line before a kernel compiles: what, about how long, and that it happens once.
+
+numba compiles a kernel on its first call with a new combination of argument types and keeps
+the machine code in its cache (``__pycache__`` beside the sources); later processes load it in
+milliseconds. :func:`announce` looks, before such a call, whether the call will compile (no
+overload in this process and none in the cache) and, if so, hands one line to :data:`notify`
+(stderr by default; set ``ancf.kernels.notice.notify = None`` to silence it).
+"""
+import sys
+
+
+def _stderr(text):
+    print(text, file=sys.stderr, flush=True)
+
+
+#: receives the one-line notice (None: silent)
+notify = _stderr
+
+_checked = set()  # (dispatcher id, signature) already looked up in this process
+
+
+def will_compile(dispatcher, args):
+    """True when calling ``dispatcher(*args)`` compiles (not in memory, not in the cache).
+    False when it does not, or when numba's dispatcher cannot be asked (then nothing is said)."""
+    try:
+        sig = tuple(dispatcher.typeof_pyval(a) for a in args)
+        key = (id(dispatcher), sig)
+        if key in _checked or sig in dispatcher.overloads:
+            return False
+        _checked.add(key)
+        cache = getattr(dispatcher, "_cache", None)
+        if cache is None:
+            return True
+        cres = cache.load_overload(sig, dispatcher.targetctx)
+        if cres is None:
+            return True
+        dispatcher.add_overload(cres)  # what the call itself would do on a cache hit
+        return False
+    except Exception:  # pragma: no cover - a numba without these internals: no notice
+        return False
+
+
+def announce(dispatcher, args, what, seconds):
+    """Say in one line that ``what`` compiles now (about ``seconds`` [s] on a 2-core machine),
+    once, if calling ``dispatcher(*args)`` will compile."""
+    if notify is not None and will_compile(dispatcher, args):
+        notify(f"ancf: compiling {what} for this machine (about {seconds:.0f} s, once: later runs load it "
+               "from the cache)")
