@@ -147,7 +147,7 @@ def test_out_that_cannot_be_a_folder_is_refused_before_running(tmp_path, capsys)
     foreign.mkdir()
     (foreign / "thesis.tex").write_text("precious")
     assert main(["run", case, "--out", str(foreign), "--quiet"]) == 2
-    one_error(capsys, "files ancf did not write")
+    one_error(capsys, "thesis.tex was not written by ancf")
     assert (foreign / "thesis.tex").read_text() == "precious"
     assert main(["table1", "--max-mesh", "2", "--json", str(tmp_path), "--quiet"]) == 2
     one_error(capsys, "--json", "is a folder")
@@ -210,8 +210,8 @@ def _wait_for(pred, proc, timeout=120):
 def test_an_interrupted_run_leaves_nothing_and_resumes(sig, code, tmp_path):
     case = write(tmp_path, "dyn.toml", DYNAMIC.replace("T_END", "0.1"))
     out = tmp_path / "out"
-    out.mkdir()
-    (out / "result.json").write_text('{"earlier": true}')  # an earlier result that must survive
+    assert main(["run", write(tmp_path, "s.toml", STATIC), "--out", str(out), "--quiet"]) == 0
+    earlier = (out / "result.json").read_text()  # an earlier result that must survive
     ckpt = tmp_path / "out.checkpoint.npz"
     proc = _spawn(["run", case, "--out", str(out), "--quiet"], tmp_path)
     _wait_for(ckpt.exists, proc)
@@ -219,8 +219,8 @@ def test_an_interrupted_run_leaves_nothing_and_resumes(sig, code, tmp_path):
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == code, stderr
     assert stderr.count("\n") == 1 and "interrupted by" in stderr and signal.Signals(sig).name in stderr
-    assert sorted(os.listdir(tmp_path)) == ["dyn.toml", "out", "out.checkpoint.npz"]
-    assert (out / "result.json").read_text() == '{"earlier": true}'
+    assert sorted(os.listdir(tmp_path)) == ["dyn.toml", "out", "out.checkpoint.npz", "s.toml"]
+    assert (out / "result.json").read_text() == earlier
     with np.load(ckpt) as d:
         t_stop = float(d["state_t"])
     assert 0 < t_stop < 0.1
