@@ -274,3 +274,160 @@ def test_a_process_killed_inside_the_block_leaves_a_stage_the_next_run_removes(t
     assert [n for n in os.listdir(tmp_path) if n.startswith(".out.stage-")]
     assert main(["run", write(tmp_path, "case.toml", STATIC), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     assert sorted(os.listdir(tmp_path)) == ["case.toml", "out"]
+
+
+# -- checkpoints and --resume ------------------------------------------------------------------
+DYNAMIC = """
+title = "dynamic"
+[geometry]
+type = "rectangle"
+lx = 0.6
+ly = 0.3
+nx = 2
+ny = 1
+thickness = 0.01
+[element]
+name = "P48"
+[material]
+E = 1e7
+nu = 0.3
+rho = 1000
+[[constraints]]
+nodes = [0]
+fix = "r"
+[[loads]]
+type = "gravity"
+[analysis]
+type = "dynamic"
+t_end = 0.02
+dt = 1e-3
+checkpoint_every = 10
+[output]
+every = 5
+"""
+LONGER = DYNAMIC.replace("t_end = 0.02", "t_end = 0.03")
+
+
+def _truncate(path):
+    data = path.read_bytes()
+    path.write_bytes(data[:len(data) // 2])
+
+
+# (what changes after the checkpoint was written: case text or the checkpoint file, the message)
+RESUMES = {
+    "g changed": (LONGER.replace('type = "gravity"', 'type = "gravity"\ng = [0, 0, -20]'), "[[loads]] #1 g differs"),
+    "E changed": (LONGER.replace("E = 1e7", "E = 2e7"), "[material] E differs"),
+    "nu changed": (LONGER.replace("nu = 0.3", "nu = 0.25"), "[material] nu differs"),
+    "rho changed": (LONGER.replace("rho = 1000", "rho = 1100"), "[material] rho differs"),
+    "k_s changed": (LONGER.replace("rho = 1000", "rho = 1000\nk_s = 0.9"), "[material] k_s differs"),
+    "thickness changed": (LONGER.replace("thickness = 0.01", "thickness = 0.012"), "[geometry] thickness differs"),
+    "element changed": (LONGER.replace('name = "P48"', 'name = "P48ps"'), "[element] name differs"),
+    "constraint changed": (LONGER.replace('fix = "r"', 'fix = "all"'), "[[constraints]] #1 fix differs"),
+    "load added": (LONGER.replace("[analysis]", '[[loads]]\ntype = "point"\nnode = 5\nforce = [0, 0, 1]\n[analysis]'),
+                   "[[loads]] #2 type differs"),
+    "method changed": (LONGER.replace("dt = 1e-3", 'dt = 1e-3\nmethod = "hht"'), "[analysis] method differs"),
+    "damping added": (LONGER.replace("dt = 1e-3", "dt = 1e-3\nrayleigh = [0.1, 0]"), "[analysis] rayleigh differs"),
+    "spin added": (LONGER.replace("dt = 1e-3", "dt = 1e-3\ninitial_spin = [0, 0, 1]"),
+                   "[analysis] initial_spin differs"),
+    "checkpoint truncated": (_truncate, "not a readable checkpoint of ancf (truncated or damaged: BadZipFile"),
+    "checkpoint empty": (lambda p: p.write_bytes(b""), "not a readable checkpoint of ancf"),
+    "checkpoint garbage": (lambda p: p.write_bytes(b"PK\x03\x04" + b"x" * 100), "not a readable checkpoint"),
+}
+
+
+@pytest.fixture(scope="module")
+def checkpointed(tmp_path_factory):
+    """An output folder and its checkpoint at t = 0.02 s."""
+    base = tmp_path_factory.mktemp("ckpt")
+    assert main(["run", write(base, "dyn.toml", DYNAMIC), "--out", str(base / "out"), "--quiet"]) == 0
+    return base
+
+
+def _copy_checkpointed(src, dst):
+    import shutil
+    shutil.copytree(src / "out", dst / "out")
+    shutil.copy(src / "out.checkpoint.npz", dst / "out.checkpoint.npz")
+    return dst / "out", dst / "out.checkpoint.npz"
+
+
+@pytest.mark.parametrize("change", RESUMES)
+def test_a_resume_of_another_problem_or_a_damaged_checkpoint_is_refused(change, checkpointed, tmp_path, capsys):
+    out, ckpt = _copy_checkpointed(checkpointed, tmp_path)
+    what, needle = RESUMES[change]
+    if callable(what):
+        what(ckpt)
+        what = LONGER
+    before, ckpt_before = snapshot(out), ckpt.read_bytes()
+    capsys.readouterr()
+    assert main(["run", write(tmp_path, "dyn.toml", what), "--out", str(out), "--quiet", "--resume"]) == 2
+    one_error(capsys, "--resume", needle)
+    assert snapshot(out) == before and ckpt.read_bytes() == ckpt_before
+
+
+@pytest.mark.parametrize("change", ["t_end", "output every", "checkpoint_every"])
+def test_a_resume_may_change_t_end_the_output_and_the_checkpoint_interval(change, checkpointed, tmp_path):
+    out, ckpt = _copy_checkpointed(checkpointed, tmp_path)
+    text = {"t_end": LONGER, "output every": LONGER.replace("every = 5", "every = 2"),
+            "checkpoint_every": LONGER.replace("checkpoint_every = 10", "checkpoint_every = 5")}[change]
+    assert main(["run", write(tmp_path, "dyn.toml", text), "--out", str(out), "--quiet", "--resume"]) == 0
+    result = json.loads((out / "result.json").read_text())
+    assert result["t_end"] == pytest.approx(0.03) and result["steps"] == 30
+
+
+def test_a_checkpoint_without_a_case_fingerprint_is_refused(checkpointed, tmp_path, capsys):
+    """A checkpoint of an older ancf (or of the Python API) cannot show that it is this case's."""
+    out, ckpt = _copy_checkpointed(checkpointed, tmp_path)
+    with np.load(ckpt) as d:
+        fields = {k: d[k] for k in d.files if k != "json_fingerprint"}
+    with open(ckpt, "wb") as fh:
+        np.savez(fh, **fields)
+    assert main(["run", write(tmp_path, "dyn.toml", LONGER), "--out", str(out), "--quiet", "--resume"]) == 2
+    one_error(capsys, "--resume", "holds no fingerprint of a case")
+
+
+def _pendulum(E=1e5, g=(0, 0, -9.81), nx=2):
+    import ancf
+    mesh = ancf.rectangle(0.6, 0.3, nx, 1, 0.01)
+    model = ancf.Model(mesh, ancf.Material(E, 0.3, rho=7810.0))
+    model.fix([0], "r")
+    model.add_gravity(g)
+    return model
+
+
+# (the model of the resumed run, the options, the expected fragment of the InputError)
+API_RESUMES = {
+    "E": (lambda: _pendulum(E=2e5), {}, "material parameters differs"),
+    "g": (lambda: _pendulum(g=(0, 0, -20)), {}, "gravity differs"),
+    "mesh": (lambda: _pendulum(nx=3), {}, "coordinates"),
+    "dt": (lambda: _pendulum(), {"dt": 2e-3}, "dt"),
+    "damping": (lambda: _pendulum(), {"rayleigh": (0.1, 0.0)}, "damping differs"),
+    "truncated": (lambda: _pendulum(), {"truncate": True}, "not a readable checkpoint"),
+}
+
+
+@pytest.mark.parametrize("change", API_RESUMES)
+def test_the_api_refuses_a_resume_of_another_problem(change, tmp_path):
+    import ancf
+    ckpt = tmp_path / "c.npz"
+    _pendulum().integrate(0.01, 1e-3, checkpoint=str(ckpt), checkpoint_every=5)
+    make, options, needle = API_RESUMES[change]
+    options = dict(options)
+    if options.pop("truncate", False):
+        _truncate(ckpt)
+    dt = options.pop("dt", 1e-3)
+    with pytest.raises(ancf.InputError, match=needle.replace("(", r"\(")) as exc:
+        make().integrate(0.02, dt, resume=str(ckpt), **options)
+    assert "\n" not in str(exc.value)
+
+
+def test_the_api_resume_of_the_same_problem_continues_the_run(tmp_path):
+    """The fingerprint of a rebuilt, identical model matches: the resume runs and ends where an
+    uninterrupted run ends (to the Newton tolerance 1e-8 of the default integrator)."""
+    ckpt = tmp_path / "c.npz"
+    _pendulum().integrate(0.01, 1e-3, checkpoint=str(ckpt), checkpoint_every=5)
+    resumed = _pendulum().integrate(0.02, 1e-3, resume=str(ckpt))
+    whole = _pendulum().integrate(0.02, 1e-3)
+    assert resumed.steps == whole.steps == 20
+    moved = np.abs(whole.e[-1] - whole.e[0]).max()
+    assert moved > 1e-3
+    assert np.abs(resumed.e[-1] - whole.e[-1]).max() < 1e-8 * moved

@@ -1,5 +1,11 @@
 """Result objects: arrays plus a short summary."""
+import zipfile
+import zlib
+
 import numpy as np
+
+#: what reading a truncated or damaged checkpoint (.npz) can raise
+CHECKPOINT_ERRORS = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, zlib.error)
 
 
 class StaticResult:
@@ -188,20 +194,21 @@ class TimeHistory:
 
         from .errors import InputError
         try:
-            d = np.load(path)
-        except (OSError, ValueError) as exc:
-            raise InputError(f"resume = {str(path)!r}: not a readable checkpoint ({exc})") from None
-        with d:
-            if "_t" not in d.files or "state_t" not in d.files:
-                raise InputError(f"resume = {str(path)!r}: not an ancf checkpoint")
-            self._t = list(d["_t"])
-            self._e = list(d["_e"])
-            self._v = list(d["_v"])
-            self.seconds = float(d["seconds"])
-            self._energy = {k: list(d[f"energy_{k}"]) for k in self.ENERGY_KEYS}
-            state = {k[6:]: (d[k].copy() if d[k].ndim else d[k][()]) for k in d.files if k.startswith("state_")}
-            state.update({k[5:]: json.loads(str(d[k][()])) for k in d.files if k.startswith("json_")})
-            return state
+            with np.load(path) as d:
+                if "_t" not in d.files or "state_t" not in d.files:
+                    raise InputError(f"resume = {str(path)!r}: not an ancf checkpoint")
+                t, e, v = list(d["_t"]), list(d["_e"]), list(d["_v"])
+                seconds = float(d["seconds"])
+                energy = {k: list(d[f"energy_{k}"]) for k in self.ENERGY_KEYS}
+                state = {k[6:]: (d[k].copy() if d[k].ndim else d[k][()]) for k in d.files if k.startswith("state_")}
+                state.update({k[5:]: json.loads(str(d[k][()])) for k in d.files if k.startswith("json_")})
+        except InputError:
+            raise
+        except CHECKPOINT_ERRORS as exc:
+            raise InputError(f"resume = {str(path)!r}: not a readable checkpoint (truncated or damaged: "
+                             f"{type(exc).__name__}: {exc})") from None
+        self._t, self._e, self._v, self.seconds, self._energy = t, e, v, seconds, energy
+        return state
 
     def __repr__(self):
         return (f"TimeHistory({self.method}, {self.steps} steps to t = {self._t[-1]:.4g} s, "

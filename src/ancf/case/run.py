@@ -4,6 +4,9 @@ The outputs are written into a staging folder beside ``out`` which then replaces
 whole (:func:`ancf.io.atomic.output_folder`): a bad case, a failed solve or an interrupt
 leaves no partial output and the earlier folder exactly as it was.
 """
+import contextlib
+import hashlib
+import json
 import math
 import os
 import time
@@ -88,7 +91,7 @@ def run_case(case, out, progress=None, backend=None, petsc_solver="auto", resume
         note(f"dynamic analysis: {n_steps} steps of dt = {a['dt']:g} s to t_end = {a['t_end']:g} s "
              f"({a['method']}); the progress bar shows the remaining time")
     if resume:
-        _check_checkpoint(ckpt, model, a, src)
+        _check_checkpoint(ckpt, model, case, src)
     if not writer:  # other MPI ranks take part in the solve and write nothing
         if kind == "static":
             _static(case, model, points, None, progress, backend, petsc_options)
@@ -115,20 +118,71 @@ def run_case(case, out, progress=None, backend=None, petsc_solver="auto", resume
     return summary
 
 
-def _check_checkpoint(path, model, a, src):
-    """Refuse a checkpoint that does not belong to this case: another mesh, another dt, or a
-    time beyond t_end."""
+#: [analysis] keys a resume may change (the other settings, the [output] table aside, define the problem)
+RESUMABLE = ("t_end", "checkpoint_every")
+#: sections of a case that define the problem (a resume must not change any of their keys)
+PROBLEM_TABLES = ("geometry", "element", "material", "analysis")
+PROBLEM_LISTS = ("regions", "constraints", "loads", "bodies", "joints", "springs")
+
+
+def _hash(value):
+    return hashlib.sha256(json.dumps(value, sort_keys=True, default=repr).encode()).hexdigest()[:16]
+
+
+def case_fingerprint(case):
+    """{"[section] key": hash} of every key that defines the problem: the mesh (and the content
+    of a mesh file), element, material(s), regions, constraints, loads, bodies, joints, springs
+    and the analysis settings except :data:`RESUMABLE` (a checkpoint stores it; a resume
+    names the first key that differs)."""
+    out = {}
+    for section in PROBLEM_TABLES:
+        for key, value in case[section].items():
+            if not (section == "analysis" and key in RESUMABLE) and not key.startswith("_"):
+                out[f"[{section}] {key}"] = _hash(value)
+    g = case["geometry"]
+    if g.get("file"):
+        src = case.get("_path", "<case>")
+        base = os.path.dirname(os.path.abspath(src)) if src != "<case>" else "."
+        with contextlib.suppress(OSError):
+            with open(os.path.join(base, g["file"]), "rb") as fh:
+                out["[geometry] file"] = _hash([g["file"], hashlib.sha256(fh.read()).hexdigest()])
+    for name, table in sorted(case["materials"].items()):
+        for key, value in table.items():
+            out[f"[materials.{name}] {key}"] = _hash(value)
+    for section in PROBLEM_LISTS:
+        for i, item in enumerate(case[section]):
+            for key, value in item.items():
+                if not key.startswith("_"):
+                    out[f"[[{section}]] #{i + 1} {key}"] = _hash(value)
+    return out
+
+
+def _check_checkpoint(path, model, case, src):
+    """Refuse a checkpoint that does not belong to this case: unreadable, another mesh, another
+    dt, a time beyond t_end, or another problem (a key of :func:`case_fingerprint` differs)."""
+    from ..results import CHECKPOINT_ERRORS
+    from ..solvers.dynamic import differing_key
+    a = case["analysis"]
     try:
         with np.load(path) as d:
             dt, t, n = float(d["state_dt"]), float(d["state_t"]), int(d["state_e"].shape[0])
-    except (OSError, KeyError, ValueError) as exc:
-        raise CaseError(f"{src}: --resume: {path} is not a checkpoint of ancf ({exc})") from None
+            saved = json.loads(str(d["json_fingerprint"][()])) if "json_fingerprint" in d.files else None
+    except CHECKPOINT_ERRORS as exc:
+        raise CaseError(f"{src}: --resume: {path} is not a readable checkpoint of ancf (truncated or damaged: "
+                        f"{type(exc).__name__}: {exc})") from None
     if n != model.n_dof:
         raise CaseError(f"{src}: --resume: {path} holds a model of {n} coordinates, the case {model.n_dof}")
     if dt != a["dt"]:
         raise CaseError(f"{src}: --resume: {path} was written with dt = {dt:g} s, the case has dt = {a['dt']:g} s")
     if t > a["t_end"] + 1e-12 * max(1.0, a["t_end"]):
         raise CaseError(f"{src}: --resume: {path} is at t = {t:g} s, beyond t_end = {a['t_end']:g} s")
+    if not isinstance(saved, dict) or not any(k.startswith("[") for k in saved):
+        raise CaseError(f"{src}: --resume: {path} holds no fingerprint of a case (written by an older ancf or "
+                        "by the Python API); run without --resume")
+    key = differing_key(saved, case_fingerprint(case))
+    if key is not None:
+        raise CaseError(f"{src}: --resume: {path} was written for another problem: {key} differs (a resume may "
+                        f"change only [analysis] {' and '.join(RESUMABLE)} and [output]); run without --resume")
 
 
 def _points(model, e, points):
@@ -254,7 +308,8 @@ def _dynamic(case, model, points, stage, progress, ckpt, resume, note):
         note(f"resuming from {ckpt}")
     hist = model.integrate(a["t_end"], a["dt"], method=a["method"], rho_inf=a["rho_inf"], v_init=v0,
                            rayleigh=tuple(a["rayleigh"]) if a["rayleigh"] else None, output_every=o["every"],
-                           progress=_Estimate(n_steps, a["dt"], note, progress), **options)
+                           progress=_Estimate(n_steps, a["dt"], note, progress), fingerprint=case_fingerprint(case),
+                           **options)
     en = hist.energy
     total = hist.total_energy
     e_all = hist.e

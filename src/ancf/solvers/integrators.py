@@ -614,10 +614,10 @@ def stable_step(model, iterations=60, seed=0, system=None):
 
 
 def run(integrator, t_end, history=None, output_every=1, points=None, checkpoint=None, checkpoint_every=100,
-        progress=None, stop_after=None):
+        progress=None, stop_after=None, fingerprint=None):
     """Step ``integrator`` to ``t_end``, recording every ``output_every`` steps into a
     TimeHistory (``history`` continues one), writing a checkpoint every ``checkpoint_every``
-    steps; returns the TimeHistory."""
+    steps (with the problem's ``fingerprint``, a dict, when given); returns the TimeHistory."""
     model = integrator.model
     hist = history
     if hist is None:
@@ -640,6 +640,8 @@ def run(integrator, t_end, history=None, output_every=1, points=None, checkpoint
                 if checkpoint is not None and step % checkpoint_every == 0:
                     state = integrator.state()
                     state["parameters"] = integrator.parameters()
+                    if fingerprint is not None:
+                        state["fingerprint"] = fingerprint
                     hist.save_checkpoint(checkpoint, state)
                 report(integrator.t, (step - steps0) / max(time.perf_counter() - wall0, 1e-9))
                 if stop_after is not None and step - steps0 >= stop_after:
