@@ -431,3 +431,45 @@ def test_the_api_resume_of_the_same_problem_continues_the_run(tmp_path):
     moved = np.abs(whole.e[-1] - whole.e[0]).max()
     assert moved > 1e-3
     assert np.abs(resumed.e[-1] - whole.e[-1]).max() < 1e-8 * moved
+
+
+# -- mesh files that are no meshes ---------------------------------------------------------------
+GMSH = STATIC.replace('type = "rectangle"\nlx = 1.0\nly = 0.5\nnx = 2\nny = 1', 'type = "gmsh"\nfile = "MESH"')
+
+# (the mesh file's name, its content (None: not there; "/": a folder), the expected fragment)
+MESH_FILES = {
+    "text": ("bad.msh", b"garbage\nnot a mesh\n", "[geometry] file = 'bad.msh': not a readable Gmsh/meshio mesh"),
+    "binary": ("bin.msh", bytes(range(256)) * 3, "[geometry] file = 'bin.msh': not a readable Gmsh/meshio mesh"),
+    "a header only": ("head.msh", b"$MeshFormat\n", "[geometry] file = 'head.msh': not a readable Gmsh/meshio mesh"),
+    "empty": ("empty.msh", b"", "[geometry] file = 'empty.msh': not a readable Gmsh/meshio mesh"),
+    "unknown kind": ("mesh.txt", b"1 2 3\n", "[geometry] file = 'mesh.txt': not a readable Gmsh/meshio mesh"),
+    "missing": ("nowhere.msh", None, "[geometry] file = 'nowhere.msh': cannot read it: no such file"),
+    "a folder": ("folder.msh", "/", "[geometry] file = 'folder.msh': cannot read it: is a folder"),
+}
+
+
+@pytest.mark.parametrize("kind", MESH_FILES)
+def test_a_mesh_file_that_is_no_mesh_gives_one_line(kind, tmp_path, capfd):
+    name, content, needle = MESH_FILES[kind]
+    if content == "/":
+        (tmp_path / name).mkdir()
+    elif content is not None:
+        write(tmp_path, name, content)
+    case = write(tmp_path, "case.toml", GMSH.replace("MESH", name))
+    out = tmp_path / "out"
+    earlier_run(tmp_path, out)
+    before = snapshot(out)
+    capfd.readouterr()
+    assert main(["run", case, "--out", str(out), "--quiet"]) == 2
+    captured = capfd.readouterr()
+    assert captured.out == ""
+    assert captured.err.count("\n") == 1 and f"{case}: {needle}" in captured.err, captured.err
+    assert snapshot(out) == before
+
+
+def test_the_example_mesh_file_still_reads(tmp_path):
+    import shutil
+    shutil.copy(os.path.join(ROOT, "examples", "patch.msh"), tmp_path / "patch.msh")
+    case = write(tmp_path, "case.toml", GMSH.replace("MESH", "patch.msh"))
+    assert main(["run", case, "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    assert json.loads((tmp_path / "out" / "result.json").read_text())["elements"] > 4

@@ -66,11 +66,18 @@ def build_mesh(g, base=".", check_memory=True):
 
     import meshio
     path = g["file"] if os.path.isabs(g["file"]) else os.path.join(base, g["file"])
-    try:
-        with contextlib.redirect_stdout(io.StringIO()):  # meshio's reader prints blank lines
+    key = f"[geometry] file = {g['file']!r}"
+    if not os.path.exists(path):
+        raise CaseError(f"{key}: cannot read it: no such file ({path})")
+    if os.path.isdir(path):
+        raise CaseError(f"{key}: cannot read it: is a folder; give a .msh file")
+    said = io.StringIO()
+    try:  # meshio prints blank lines, and on a file no reader accepts an error and sys.exit(1)
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(said):
             m = meshio.read(path)
-    except Exception as exc:  # meshio raises several kinds
-        raise CaseError(f"[geometry] file = {g['file']!r}: cannot read it ({exc})") from None
+    except (Exception, SystemExit) as exc:  # meshio raises several kinds
+        why = " ".join(said.getvalue().split()).removeprefix("Error: ") or f"{type(exc).__name__}: {exc}"
+        raise CaseError(f"{key}: not a readable Gmsh/meshio mesh ({why})") from None
     quads = [c.data for c in m.cells if c.type == "quad"]
     if not quads:
         raise CaseError(f"[geometry] file = {g['file']!r}: no quadrilateral cells")
