@@ -473,3 +473,56 @@ def test_the_example_mesh_file_still_reads(tmp_path):
     case = write(tmp_path, "case.toml", GMSH.replace("MESH", "patch.msh"))
     assert main(["run", case, "--out", str(tmp_path / "out"), "--quiet"]) == 0
     assert json.loads((tmp_path / "out" / "result.json").read_text())["elements"] > 4
+
+
+# -- Ctrl-C and SIGTERM while the command is still importing ----------------------------------
+def _mapped(pid, name):
+    try:
+        with open(f"/proc/{pid}/maps") as fh:
+            return name in fh.read()
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs /proc to see the imports")
+@pytest.mark.parametrize("how", ["entry point", "-m"])
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_during_the_imports_gives_one_line(sig, code, how, tmp_path):
+    """The signal comes while NumPy is being loaded (its extension is mapped into the process),
+    long before any work: one line, exit 130 / 143, nothing written."""
+    case = write(tmp_path, "case.toml", STATIC)
+    start = (["-c", "import sys; from ancf.cli.main import main; sys.exit(main())"] if how == "entry point"
+             else ["-m", "ancf.cli.main"])
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"))
+    proc = subprocess.Popen([sys.executable, *start, "run", case, "--out", str(tmp_path / "out"), "--quiet"],
+                            cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not _mapped(proc.pid, "_multiarray_umath"):
+        assert proc.poll() is None, proc.communicate()
+        assert time.time() - t0 < 60
+        time.sleep(0.001)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == code, err
+    assert err.count("\n") <= 1 and "Traceback" not in err, err
+    assert f"interrupted by {signal.Signals(sig).name}" in err
+    assert sorted(os.listdir(tmp_path)) == ["case.toml"]
+
+
+def test_importing_the_command_loads_no_numerics():
+    """The entry point's module imports (nearly) nothing: NumPy, SciPy, Numba and the solvers
+    are imported inside main(), under its signal handler."""
+    code = ("import sys; import ancf.cli.main; "
+            "print(sorted(m for m in ('numpy', 'scipy', 'numba', 'meshio', 'ancf.model') if m in sys.modules))")
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"))
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert done.stdout.strip() == "[]", done
+
+
+def test_the_package_still_offers_every_public_name():
+    import ancf
+    for name in ancf.__all__:
+        assert getattr(ancf, name) is not None
+    assert isinstance(ancf.Model(ancf.rectangle(1, 1, 1, 1, 0.01), ancf.Material(1e9, 0.3)), ancf.Model)
+    with pytest.raises(AttributeError, match="no attribute 'Modell'"):
+        ancf.Modell

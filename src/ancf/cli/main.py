@@ -262,7 +262,8 @@ def build_parser():
                                    "Figure 3 against the Kirchhoff value), pictures and JSON files.")
     p.add_argument("--quick", action="store_true", help="cap the meshes (Table 1 at 32 x 32, Figure 3 at 16 x 16)")
     p.add_argument("--out", default="out", metavar="DIR",
-                   help="output folder (default ./out), replaced as a whole when the run succeeds")
+                   help="output folder (default ./out): new, empty or one ancf wrote; replaced as a whole "
+                        "when the run succeeds")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_reproduce)
 
@@ -272,10 +273,12 @@ def build_parser():
                                    "A malformed case exits with status 2 and writes nothing.")
     p.add_argument("case", metavar="CASE.toml")
     p.add_argument("--out", metavar="DIR",
-                   help="output folder (default CASE_out), replaced as a whole when the run succeeds")
+                   help="output folder (default CASE_out): new, empty or one ancf wrote; replaced as a whole "
+                        "when the run succeeds")
     p.add_argument("--resume", action="store_true",
                    help="continue a dynamic analysis from DIR.checkpoint.npz (written every [analysis] "
-                        "checkpoint_every steps)")
+                        "checkpoint_every steps) with the same case: only t_end, checkpoint_every and [output] "
+                        "may change")
     p.add_argument("--allow-long", action="store_true",
                    help="run a dynamic analysis of more than 1e7 time steps")
     p.add_argument("--no-memory-check", action="store_true",
@@ -301,7 +304,8 @@ def build_parser():
                    help="spectral radius of generalized-alpha, in [0, 1] (1 = trapezoidal)")
     p.add_argument("--mesh", type=_positive_int, default=2, help="N: 2N x N elements (default 2)")
     p.add_argument("--out", metavar="DIR",
-                   help="output folder (default example_NAME_out), replaced as a whole when the run succeeds")
+                   help="output folder (default example_NAME_out): new, empty or one ancf wrote; replaced as a whole "
+                        "when the run succeeds")
     p.add_argument("--json", metavar="PATH", help="write t, energies and the corner trajectory as JSON")
     p.add_argument("--allow-long", action="store_true", help="run more than 1e7 time steps")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -310,28 +314,31 @@ def build_parser():
 
 
 def main(argv=None):
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """The ``ancf`` command. SIGINT and SIGTERM are handled from the first line on (the
+    package and the studies are imported here, under the handler, not before): one line and
+    exit status 130 / 143, whenever they come."""
     handlers = {}
+    prog = "ancf"
     try:
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            handlers[sig] = signal.signal(sig, _on_signal)
-    except ValueError:  # not the main thread: leave the signals alone
-        pass
-    try:
+        try:
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                handlers[sig] = signal.signal(sig, _on_signal)
+        except ValueError:  # not the main thread: leave the signals alone
+            pass
+        args = build_parser().parse_args(argv)
+        prog = f"ancf {args.command}"
         return args.func(args)
     except (AncfError, ValueError) as exc:
-        print(f"ancf {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"ancf {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(f"{prog}: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
     except (Interrupted, KeyboardInterrupt) as exc:
         signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
         name = signal.Signals(signum).name
-        print(f"ancf {args.command}: interrupted by {name}; nothing new written, earlier outputs kept",
-              file=sys.stderr)
+        print(f"{prog}: interrupted by {name}; nothing new written, earlier outputs kept", file=sys.stderr)
         return 128 + signum
     finally:
         for sig, h in handlers.items():
