@@ -5,8 +5,8 @@ A reader (or a crash, or an interrupt) therefore sees either the old file / fold
 one, never a mixture. An existing folder is replaced only when it is empty or holds exactly what
 ancf wrote into it: the manifest :data:`MARKER` (written into the stage just before the swap)
 lists every file with its size and sha256 and every subfolder; a folder holding anything else
-(or a changed file) is refused, naming the first such entry. Files get the permissions the umask allows (0644 with the usual 022),
-not the private 0600 of a bare temporary file.
+(or a changed file) is refused, naming the first such entry. Files get the permissions the
+umask allows (0644 with the usual 022), not the private 0600 of a bare temporary file.
 """
 import contextlib
 import ctypes
