@@ -7,6 +7,10 @@ import os
 # tests/test_threads.py checks that several threads give the same results.
 # ANCF_TEST_THREADS=N runs the suite on N threads instead.
 os.environ["NUMBA_NUM_THREADS"] = os.environ.get("ANCF_TEST_THREADS", "1")
+# Tests that count the lines a command prints must not depend on whether an earlier test has
+# already compiled a kernel: the compile notice is off in the suite (and its subprocesses);
+# tests/test_compile_notice.py checks it.
+os.environ["ANCF_COMPILE_NOTICE"] = "0"
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402

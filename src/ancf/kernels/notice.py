@@ -4,8 +4,10 @@ numba compiles a kernel on its first call with a new combination of argument typ
 the machine code in its cache (``__pycache__`` beside the sources); later processes load it in
 milliseconds. :func:`announce` looks, before such a call, whether the call will compile (no
 overload in this process and none in the cache) and, if so, hands one line to :data:`notify`
-(stderr by default; set ``ancf.kernels.notice.notify = None`` to silence it).
+(stderr by default; ``ancf.kernels.notice.notify = None`` or the environment variable
+``ANCF_COMPILE_NOTICE=0`` silence it).
 """
+import os
 import sys
 
 
@@ -14,7 +16,7 @@ def _stderr(text):
 
 
 #: receives the one-line notice (None: silent)
-notify = _stderr
+notify = None if os.environ.get("ANCF_COMPILE_NOTICE") == "0" else _stderr
 
 _checked = set()  # (dispatcher id, signature) already looked up in this process
 
