@@ -11,11 +11,16 @@ from ..model import Model
 PAPER_CLASSES = {28: "in-plane", 31: "transverse shear", 42: "thickness"}
 
 
+#: elastic modes of one free element (48 coordinates, 6 rigid-body modes)
+ONE_ELEMENT = 42
+
+
 def run(element="P48", lx=1.0, ly=1.0, thickness=0.01, E=210e9, nu=0.3, rho=7850.0, nx=1, ny=1, k=None):
-    """All modes of the free plate (k elastic modes; default all of one element)."""
+    """The k lowest elastic modes of the free plate (default as many as one element has, 42:
+    all of them for the paper's single element) and its rigid-body modes."""
     mesh = rectangle(lx, ly, nx, ny, thickness)
     model = Model(mesh, Material(E, nu, rho), element=element)
-    k = k or model.n_dof - 6
+    k = k or min(ONE_ELEMENT, model.n_dof - 6)
     return model.solve_modes(k)
 
 

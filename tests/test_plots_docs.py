@@ -1,0 +1,116 @@
+"""Pictures and progress output: mode panels drawn with a bounded number of artists whatever
+the mesh, each mode class shown by the section that shows it, progress lines for modal runs
+and output writing (silenced by --quiet), labels that state what the data say."""
+import numpy as np
+import pytest
+
+import ancf
+from ancf import plot
+from ancf.cli.main import main
+
+
+def free_plate_modes(n, k=4, element="P48"):
+    mesh = ancf.rectangle(1.0, 1.0, n, n, 0.01)
+    return ancf.Model(mesh, ancf.Material(2.1e11, 0.3, 7850.0), element=element).solve_modes(k)
+
+
+def drawn_figure(monkeypatch, modal, indices, **kw):
+    """The figure mode_panel saves (kept open to count its artists)."""
+    kept = []
+    monkeypatch.setattr(plot, "_save", lambda fig, path: kept.append(fig))
+    plot.mode_panel(modal, indices, "unused.png", **kw)
+    assert len(kept) == 1
+    return kept[0]
+
+
+def artists(ax):
+    return {"lines": len(ax.lines), "collections": len(ax.collections), "patches": len(ax.patches),
+            "images": len(ax.images)}
+
+
+def polylines(ax):
+    """Number of polylines drawn in the axes' line collections."""
+    from matplotlib.collections import LineCollection
+    return sum(len(c.get_segments()) for c in ax.collections if isinstance(c, LineCollection))
+
+
+def test_mode_panel_artists_do_not_grow_with_the_mesh(monkeypatch):
+    """2 x 2 and 16 x 16 free plates: each axes holds at most a few lines and collections (one
+    collection per kind of line, not one line per element), the same bound for both meshes;
+    the 16 x 16 plan view draws no element edges (only outlines and the section line)."""
+    counts = {}
+    for n in (2, 16):
+        modal = free_plate_modes(n, k=3)
+        fig = drawn_figure(monkeypatch, modal, [modal.n_rigid, modal.n_rigid + 1, modal.n_rigid + 2])
+        counts[n] = [artists(ax) for ax in fig.axes]
+        for c in counts[n]:
+            assert c["lines"] <= 6 and c["collections"] <= 5 and c["patches"] <= 1, (n, c)
+        plan = fig.axes[0]
+        if n == 16:
+            # outline before and after (4 x 16 element sides each) and at most 2 section lines
+            assert polylines(plan) <= 2 * 4 * 16 + 2
+        else:
+            assert polylines(plan) > 2 * 4 * 2 + 2  # element edges and grid lines drawn
+        fig.clf()
+    assert [sum(c["lines"] for c in counts[2])] == [sum(c["lines"] for c in counts[16])]
+
+
+def test_twisting_mode_section_shows_opposite_edges_turning_against_each_other():
+    """The free plate's first elastic mode (twisting): its section runs along an edge and is
+    drawn with the opposite edge; w changes sign along each, in opposite senses."""
+    modal = free_plate_modes(2, k=1)
+    i = modal.n_rigid
+    assert modal.classes[i] == "twisting"
+    smp = plot._Sampled(modal.model)
+    sec = plot.mode_section(smp, smp.mode(modal.shapes[:, i]), modal.classes[i])
+    assert sec["view"] == "twist" and sec["name"].startswith("edge")
+    w, wp = sec["values"][:, 0], sec["partner"][2][:, 0]
+    assert w[0] * w[-1] < 0 and wp[0] * wp[-1] < 0 and w[0] * wp[0] < 0
+    np.testing.assert_allclose(wp, -w, atol=1e-6 * np.abs(w).max())  # the mode's symmetry
+
+
+def test_transverse_shear_section_draws_the_shear_angle_of_the_fibres():
+    """The one element's first transverse-shear mode: its panel draws the fibres' shear angle
+    gamma = delta r_z . t + dw/ds along the section (not w), and gamma matches the engineering
+    transverse shear strain of the element (ancf.postprocess.evaluate, linearised) at the
+    section's points within 3 % of its largest value."""
+    from ancf import postprocess
+    modal = free_plate_modes(1, k=12)
+    i = modal.classes.index("transverse shear")
+    smp = plot._Sampled(modal.model)
+    phi = modal.shapes[:, i]
+    sec = plot.mode_section(smp, smp.mode(phi), "transverse shear")
+    assert sec["view"] == "shear"
+    twist = plot.mode_section(smp, smp.mode(modal.shapes[:, modal.n_rigid]), "twisting")
+    assert twist["view"] == "twist"  # the two classes get different panels
+    A, B = np.asarray(sec["start"]), np.asarray(sec["end"])
+    t = (B - A) / np.linalg.norm(B - A)
+    P = A + sec["s"][:, None] * t
+    eps = 1e-7 / np.abs(phi).max()
+    E = postprocess.evaluate(modal.model, modal.model.e0 + eps * phi, 0, 2 * P[:, 0] - 1, 2 * P[:, 1] - 1, 0.0)
+    gamma = (E["strain"][:, 4] * t[0] + E["strain"][:, 3] * t[1]) / eps  # [.., yz, xz, ..] engineering
+    g = sec["values"][:, 0]
+    assert np.abs(g).max() > 0.1 * np.abs(gamma).max()
+    np.testing.assert_allclose(g, gamma, atol=0.03 * np.abs(gamma).max())
+
+
+def test_mode_panel_draws_buckling_modes_and_a_mechanism(tmp_path):
+    """The panel takes any result with model and shapes (buckling modes have no classes: drawn
+    as bending) and the modes of a mechanism (body coordinates after the plate's)."""
+    mesh = ancf.rectangle(1.0, 0.1, 8, 1, 0.01)
+    model = ancf.Model(mesh, ancf.Material(2.1e11, 0.3, 7850.0))
+    model.fix(mesh.edge("x0"), "all")
+    body = model.add_body(ancf.RigidBody(5.0, (0.05, 0.3, 0.3), position=(1.0, 0.05, 0.0)))
+    for k in mesh.edge("x1"):
+        model.add_joint("fixed", body, int(k))
+    modal = model.solve_modes(2)
+    plot.mode_panel(modal, [0, 1], tmp_path / "mech.png")
+    assert (tmp_path / "mech.png").stat().st_size > 5000
+
+
+def test_figure2_default_is_the_modes_of_one_element():
+    """`ancf modes` without -k solves 42 elastic modes (all of one element, as its help says),
+    also on a finer mesh (not every mode of it)."""
+    from ancf.studies import figure2
+    modal = figure2.run(nx=2, ny=2)
+    assert len(modal.omega) - modal.n_rigid == 42
