@@ -108,6 +108,48 @@ def test_mode_panel_draws_buckling_modes_and_a_mechanism(tmp_path):
     assert (tmp_path / "mech.png").stat().st_size > 5000
 
 
+def _modal_case(tmp_path):
+    path = tmp_path / "modal.toml"
+    path.write_text('title = "modes"\n[geometry]\ntype = "rectangle"\nlx = 1.0\nly = 1.0\nnx = 2\nny = 2\n'
+                    'thickness = 0.01\n[material]\nE = 2.1e11\nnu = 0.3\nrho = 7850\n'
+                    '[analysis]\ntype = "modal"\nmodes = 2\n')
+    return str(path)
+
+
+def test_modal_run_prints_progress_lines_and_quiet_silences_them(tmp_path, capsys):
+    case = _modal_case(tmp_path)
+    assert main(["run", case, "--out", str(tmp_path / "out")]) == 0
+    err = capsys.readouterr().err
+    assert "eigen-solve for the 2 lowest modes of 108 coordinates" in err
+    assert "eigen-solve done" in err
+    assert "writing 8 mode shapes as a VTK series" in err and "drawing 2 modes: modes.png" in err
+    assert main(["run", case, "--out", str(tmp_path / "out2"), "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_modes_command_prints_progress_lines_and_quiet_silences_them(tmp_path, capsys):
+    png = tmp_path / "m.png"
+    assert main(["modes", "--nx", "2", "--ny", "2", "-k", "3", "--png", str(png)]) == 0
+    out, err = capsys.readouterr()
+    assert "eigen-solve: the 3 lowest elastic modes of the free 2 x 2 plate (108 coordinates)" in err
+    assert "eigen-solve done" in err and f"drawing 3 modes: {png}" in err
+    assert "| 7 | 1 |" in out and err.count("\n") == 3
+    assert main(["modes", "--nx", "2", "--ny", "2", "-k", "3", "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_static_run_reports_writing_its_outputs(tmp_path, capsys):
+    case = tmp_path / "static.toml"
+    case.write_text('title = "static"\n[geometry]\ntype = "rectangle"\nlx = 1.0\nly = 0.5\nnx = 2\nny = 1\n'
+                    'thickness = 0.01\n[material]\nE = 1e9\nnu = 0.3\nrho = 1000\n[[constraints]]\nedge = "x0"\n'
+                    'fix = "all"\n[[loads]]\ntype = "point"\nnode = 2\nforce = [0, 0, -1]\n'
+                    '[analysis]\ntype = "static"\nsteps = 2\n')
+    assert main(["run", str(case), "--out", str(tmp_path / "out")]) == 0
+    err = capsys.readouterr().err
+    assert "writing 2 load steps as a VTK series" in err and "writing result.vtu" in err
+    assert "drawing load_displacement.png" in err
+
+
 def test_figure2_default_is_the_modes_of_one_element():
     """`ancf modes` without -k solves 42 elastic modes (all of one element, as its help says),
     also on a finer mesh (not every mode of it)."""

@@ -102,13 +102,13 @@ def run_case(case, out, progress=None, backend=None, petsc_solver="auto", resume
             summary["reoriented_elements"] = model.mesh.reoriented.tolist()
         t1 = time.perf_counter()
         if kind == "static":
-            summary.update(_static(case, model, points, stage, progress, backend, petsc_options))
+            summary.update(_static(case, model, points, stage, progress, backend, petsc_options, note=note))
         elif kind == "modal":
-            summary.update(_modal(case, model, points, stage, progress, backend))
+            summary.update(_modal(case, model, points, stage, progress, backend, note=note))
         elif kind == "dynamic":
             summary.update(_dynamic(case, model, points, stage, progress, ckpt, resume, note))
         else:
-            summary.update(_STABILITY[kind](case, model, points, stage, progress))
+            summary.update(_STABILITY[kind](case, model, points, stage, progress, note=note))
         summary["backend"] = backend or "serial"
         summary["timings"] = {"build_s": t_build, "solve_and_output_s": time.perf_counter() - t1}
         write_json(os.path.join(stage, "result.json"), summary)
@@ -135,8 +135,9 @@ def _points(model, e, points):
     return [p.describe(e) for p in points]
 
 
-def _static(case, model, points, stage, progress, backend=None, petsc=None):
+def _static(case, model, points, stage, progress, backend=None, petsc=None, note=None):
     from .. import plot
+    note = note or (lambda text: None)
     from ..io.vtk import write_series, write_vtu
     a, o = case["analysis"], case["output"]
     states = []
@@ -151,7 +152,9 @@ def _static(case, model, points, stage, progress, backend=None, petsc=None):
            "points": _points(model, result.e, points)}
     if o["vtk"]:
         if len(states) > 1:
+            note(f"writing {len(states)} load steps as a VTK series: vtk/static.pvd")
             write_series(model, os.path.join(stage, "vtk"), "static", [s[0] for s in states], [s[1] for s in states])
+        note("writing result.vtu")
         write_vtu(model, os.path.join(stage, "result.vtu"), result.e)
     if model.multibody:  # bodies, joint reactions (and their VTK)
         from ..multibody.case import multibody_summary
@@ -166,17 +169,25 @@ def _static(case, model, points, stage, progress, backend=None, petsc=None):
             norm = [float(np.linalg.norm(e[12 * node:12 * node + 3] - model.e0[12 * node:12 * node + 3]))
                     for _, e in states]
         rows = [{"mesh": lam, "u": un, "element": label} for (lam, _), un in zip(states, norm)]
+        note("drawing load_displacement.png")
         plot.load_displacement(rows, os.path.join(stage, "load_displacement.png"))
     return out
 
 
-def _modal(case, model, points, stage, progress, backend=None):
+def _modal(case, model, points, stage, progress, backend=None, note=None):
+    """Modes: result.json with every mode and its class, the shapes as VTK, modes.png; a
+    progress line (``note``) before each phase: eigen-solve, classification, VTK, plot."""
     from .. import plot
     from ..io.vtk import write_series
     a, o = case["analysis"], case["output"]
+    note = note or (lambda text: None)
+    note(f"modal analysis: eigen-solve for the {a['modes']} lowest modes of {model.n_dof} coordinates")
+    t0 = time.perf_counter()
     modal = model.solve_modes(a["modes"], backend=backend)
     if stage is None:
         return {}
+    note(f"eigen-solve done in {time.perf_counter() - t0:.1f} s: {len(modal.omega)} modes "
+         f"({int(modal.n_rigid)} rigid-body); classifying them by their strain energy")
     if progress:
         progress("modes")
     out = {"modes": modal.rows(), "rigid_body_modes": int(modal.n_rigid)}
@@ -184,9 +195,11 @@ def _modal(case, model, points, stage, progress, backend=None):
     shapes = [model.e0 + 0.1 * size * modal.shapes[:, i] / max(np.abs(modal.shapes[:, i]).max(), 1e-300)
               for i in range(modal.shapes.shape[1])]
     if o["vtk"]:
+        note(f"writing {len(shapes)} mode shapes as a VTK series: vtk/modes.pvd")
         write_series(model, os.path.join(stage, "vtk"), "modes", np.arange(1, len(shapes) + 1), shapes)
     if o["plots"]:
         idx = list(range(modal.n_rigid, min(len(modal.omega), modal.n_rigid + 8)))
+        note(f"drawing {len(idx)} modes: modes.png")
         plot.mode_panel(modal, idx, os.path.join(stage, "modes.png"),
                         [f"mode {i + 1}: {modal.classes[i]}\n{modal.hz[i]:.4g} Hz" for i in idx])
     return out
@@ -268,9 +281,12 @@ def _dynamic(case, model, points, stage, progress, ckpt, resume, note):
         from ..multibody.case import multibody_summary
         out["multibody"] = multibody_summary(hist)
     if o["vtk"]:
+        note(f"writing {len(hist.t)} stored states as a VTK series: vtk/dynamic.pvd")
         hist.to_vtk(os.path.join(stage, "vtk"), "dynamic", every=1)
+    note("writing history.npz")
     hist.save_npz(os.path.join(stage, "history.npz"))
     if o["plots"]:
+        note("drawing energy.png" + (" and trajectory.png" if points else ""))
         plot.energies(hist, os.path.join(stage, "energy.png"))
         if points:
             plot.trajectory(points[0].position(e_all), os.path.join(stage, "trajectory.png"),
@@ -278,9 +294,10 @@ def _dynamic(case, model, points, stage, progress, ckpt, resume, note):
     return out
 
 
-def _path(case, model, points, stage, progress):
+def _path(case, model, points, stage, progress, note=None):
     """Path following: result.json with the path, load_displacement.png, a VTK series."""
     a, o = case["analysis"], case["output"]
+    note = note or (lambda text: None)
     node = model.mesh.nearest_node(a["at"]) if a["at"] is not None else (model.mesh.nearest_node(points[0].reference) if points else None)
     result = model.solve_path(control=a["control"], constraint=a["constraint"], load_factor=a["load_factor"],
                               displacement=a["displacement"], node=node, coordinate=a["coordinate"],
@@ -297,24 +314,29 @@ def _path(case, model, points, stage, progress):
     np.savez_compressed(os.path.join(stage, "path.npz"), load_factors=result.load_factors, states=result.states,
                         negative_pivots=result.negative_pivots)
     if o["vtk"]:
+        note(f"writing {len(result)} states of the path as a VTK series: vtk/path.pvd")
         result.to_vtk(os.path.join(stage, "vtk"), "path")
     if o["plots"]:
+        note("drawing load_displacement.png")
         if node is None:  # the node that moved most
             node = int(np.argmax(np.linalg.norm((result.e - model.e0).reshape(-1, 12)[:, :3], axis=1)))
         result.plot(os.path.join(stage, "load_displacement.png"), node=node, name=a["coordinate"])
     return out
 
 
-def _buckling(case, model, points, stage, progress):
+def _buckling(case, model, points, stage, progress, note=None):
     """Linearised buckling: result.json with the load factors, the mode shapes as VTK and a plot."""
     a, o = case["analysis"], case["output"]
+    note = note or (lambda text: None)
     result = model.solve_buckling(k=a["modes"])
     if progress:
         progress("buckling")
     out = {"load_factors": result.load_factors.tolist(), "modes": result.rows()}
     if o["vtk"]:
+        note(f"writing {len(result.load_factors)} buckling modes as a VTK series: vtk/buckling.pvd")
         result.to_vtk(os.path.join(stage, "vtk"))
     if o["plots"]:
+        note("drawing buckling_modes.png")
         result.plot(os.path.join(stage, "buckling_modes.png"))
     return out
 

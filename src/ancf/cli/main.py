@@ -50,19 +50,24 @@ def _cmd_modes(args):
     from .. import plot
     from ..io.atomic import write_json
     from ..studies import figure2
+    from .progress import Progress
 
     _check_files(args, "json", "png")
-    modal = figure2.run(element=args.element, lx=args.lx, ly=args.ly, thickness=args.thickness, E=args.E,
-                        nu=args.nu, rho=args.rho, nx=args.nx, ny=args.ny, k=args.k)
-    rows = figure2.table_rows(modal)
-    print(figure2.format_table(rows))
-    if args.json:
-        write_json(args.json, {"modes": [{k: r[k] for k in ("index", "omega", "hz", "class")} for r in rows]})
-        print(f"wrote {args.json}")
-    if args.png:
-        idx, labels = figure2.panel_indices(modal)
-        plot.mode_panel(modal, idx, args.png, labels)
-        print(f"wrote {args.png}")
+    with Progress(None, "modes", enabled=not args.quiet, bar=False) as bar:
+        bar.note(figure2.describe(args.nx, args.ny, args.k))
+        modal = figure2.run(element=args.element, lx=args.lx, ly=args.ly, thickness=args.thickness, E=args.E,
+                            nu=args.nu, rho=args.rho, nx=args.nx, ny=args.ny, k=args.k)
+        bar.note(f"eigen-solve done in {modal.seconds:.1f} s; classifying the modes")
+        rows = figure2.table_rows(modal)
+        print(figure2.format_table(rows))
+        if args.json:
+            write_json(args.json, {"modes": [{k: r[k] for k in ("index", "omega", "hz", "class")} for r in rows]})
+            print(f"wrote {args.json}")
+        if args.png:
+            idx, labels = figure2.panel_indices(modal)
+            bar.note(f"drawing {len(idx)} modes: {args.png}")
+            plot.mode_panel(modal, idx, args.png, labels)
+            print(f"wrote {args.png}")
     return 0
 
 
@@ -245,6 +250,7 @@ def build_parser():
     p.add_argument("-k", type=_positive_int, default=None, help="number of elastic modes (default: all of one element)")
     p.add_argument("--json", metavar="PATH", help="write {modes: [...]} as JSON")
     p.add_argument("--png", metavar="PATH", help="draw a Figure-2-like panel of mode shapes")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_cmd_modes)
 
     p = sub.add_parser("figure3", help="Figure 3: first-mode convergence of the free square plate",

@@ -4,16 +4,17 @@ import time
 
 
 class Progress:
-    """Context manager: ``update(label)`` advances by one item."""
+    """Context manager: ``update(label)`` advances by one item, ``note(text)`` writes a line;
+    ``bar=False``: the lines only (for commands whose work is a few long phases)."""
 
-    def __init__(self, total, desc, enabled=True, unit="row"):
-        self.total, self.desc, self.enabled, self.unit = total, desc, enabled, unit
+    def __init__(self, total, desc, enabled=True, unit="row", bar=True):
+        self.total, self.desc, self.enabled, self.unit, self.bar = total, desc, enabled, unit, bar
         self._bar = None
         self._n = 0
         self._t0 = time.perf_counter()
 
     def __enter__(self):
-        if self.enabled:
+        if self.enabled and self.bar:
             try:
                 from tqdm import tqdm
                 self._bar = tqdm(total=self.total, desc=self.desc, unit=self.unit, file=sys.stderr,
@@ -29,7 +30,7 @@ class Progress:
         if self._bar is not None:
             self._bar.set_postfix_str(label, refresh=False)
             self._bar.update(1)
-        else:  # pragma: no cover
+        elif self.bar:  # pragma: no cover
             print(f"{self.desc}: {self._n}/{self.total} {label}", file=sys.stderr)
 
     def note(self, text):
@@ -38,8 +39,8 @@ class Progress:
             return
         if self._bar is not None:
             self._bar.write(text, file=sys.stderr)
-        else:  # pragma: no cover
-            print(text, file=sys.stderr)
+        else:
+            print(text, file=sys.stderr, flush=True)
 
     def __exit__(self, *exc):
         if self._bar is not None:

@@ -24,6 +24,13 @@ def run(element="P48", lx=1.0, ly=1.0, thickness=0.01, E=210e9, nu=0.3, rho=7850
     return model.solve_modes(k)
 
 
+def describe(nx=1, ny=1, k=None):
+    """One line: what :func:`run` solves (for progress output)."""
+    n_dof = 12 * (nx + 1) * (ny + 1)
+    k = k or min(ONE_ELEMENT, n_dof - 6)
+    return f"eigen-solve: the {k} lowest elastic modes of the free {nx} x {ny} plate ({n_dof} coordinates)"
+
+
 def table_rows(modal):
     rows = modal.rows()
     elastic = 0
