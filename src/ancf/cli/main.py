@@ -247,7 +247,7 @@ def build_parser():
     p.add_argument("--rho", type=_positive, default=7850.0, help="density [kg/m^3]")
     p.add_argument("--nx", type=_positive_int, default=1, help="elements in x")
     p.add_argument("--ny", type=_positive_int, default=1, help="elements in y")
-    p.add_argument("-k", type=_positive_int, default=None, help="number of elastic modes (default: all of one element)")
+    p.add_argument("-k", type=_positive_int, default=None, help="number of elastic modes (default 42: all of one element)")
     p.add_argument("--json", metavar="PATH", help="write {modes: [...]} as JSON")
     p.add_argument("--png", metavar="PATH", help="draw a Figure-2-like panel of mode shapes")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
