@@ -156,3 +156,35 @@ def test_figure2_default_is_the_modes_of_one_element():
     from ancf.studies import figure2
     modal = figure2.run(nx=2, ny=2)
     assert len(modal.omega) - modal.n_rigid == 42
+
+
+class _History:
+    """The parts of a TimeHistory that plot.energies reads."""
+
+    def __init__(self, t, **energy):
+        self.t = np.asarray(t, float)
+        self.energy = {k: np.asarray(energy.get(k, 0 * self.t), float)
+                       for k in ("kinetic", "strain", "potential", "external_work", "dissipated")}
+        en = self.energy
+        self.total_energy = en["kinetic"] + en["strain"] + en["potential"] - en["external_work"] + en["dissipated"]
+
+
+def _legend(monkeypatch, hist):
+    kept = []
+    monkeypatch.setattr(plot, "_save", lambda fig, path: kept.append(fig))
+    plot.energies(hist, "unused.png")
+    return [t.get_text() for t in kept[0].axes[0].get_legend().get_texts()]
+
+
+def test_energy_plot_states_the_balance_error_of_the_data(monkeypatch):
+    """An exchange of 2.28 J that loses 0.0096 J (the deployed panel's numbers) is not called
+    conserved: the legend gives the error and its share of the largest energy; a history whose
+    total stays within 1e-6 of it is."""
+    t = np.linspace(0.0, 3.5, 71)
+    bump = 2.28 * np.sin(np.pi * t / 3.5) ** 2
+    lossy = _History(t, kinetic=bump - 0.0096 * t / 3.5, external_work=bump)
+    text = [s for s in _legend(monkeypatch, lossy) if s.startswith("total")]
+    assert text == ["total (balance error 0.0096 J = 0.42 % of the largest energy)"]
+    exact = _History(t, kinetic=bump + 1e-9 * t / 3.5, external_work=bump)
+    assert [s for s in _legend(monkeypatch, exact) if s.startswith("total")] == \
+        ["total (conserved: balance error 1e-09 J)"]

@@ -366,15 +366,32 @@ def convergence(rows, path, x="mesh", y="normalized", group=("element", "h_over_
     _save(fig, path)
 
 
+#: the total energy is called conserved when its balance error is below this fraction of the
+#: largest energy in the history
+CONSERVED = 1e-6
+
+
+def energy_label(hist):
+    """Legend of the total energy, from the data: its balance error max |E(t) - E(0)| [J] and
+    whether that is below CONSERVED times the largest energy (kinetic, strain, ...) reached."""
+    total = np.asarray(hist.total_energy)
+    err = float(np.abs(total - total[0]).max())
+    scale = max(float(np.abs(v).max()) for v in hist.energy.values())
+    if err <= CONSERVED * scale:
+        return f"total (conserved: balance error {err:.2g} J)"
+    return f"total (balance error {err:.2g} J = {100 * err / max(scale, 1e-300):.2g} % of the largest energy)"
+
+
 def energies(hist, path, title=""):
-    """Energy history: kinetic, strain, potential, external work and the total."""
+    """Energy history: kinetic, strain, potential, external work and the total, labelled with
+    its balance error (:func:`energy_label`)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.0, 4.0))
     en = hist.energy
     for k in ("kinetic", "strain", "potential", "external_work", "dissipated"):
         if np.any(en[k]):
             ax.plot(hist.t, en[k], label=k)
-    ax.plot(hist.t, hist.total_energy, "k--", label="total (conserved)")
+    ax.plot(hist.t, hist.total_energy, "k--", label=energy_label(hist))
     ax.set_xlabel("t [s]")
     ax.set_ylabel("energy [J]")
     ax.set_title(title)
