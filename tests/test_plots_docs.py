@@ -1,6 +1,8 @@
 """Pictures and progress output: mode panels drawn with a bounded number of artists whatever
 the mesh, each mode class shown by the section that shows it, progress lines for modal runs
 and output writing (silenced by --quiet), labels that state what the data say."""
+import os
+
 import numpy as np
 import pytest
 
@@ -188,3 +190,51 @@ def test_energy_plot_states_the_balance_error_of_the_data(monkeypatch):
     exact = _History(t, kinetic=bump + 1e-9 * t / 3.5, external_work=bump)
     assert [s for s in _legend(monkeypatch, exact) if s.startswith("total")] == \
         ["total (conserved: balance error 1e-09 J)"]
+
+
+ROOT = os.path.join(os.path.dirname(__file__), "..")
+
+
+def _validation_script():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("multibody_validation",
+                                                  os.path.join(ROOT, "examples", "multibody_validation.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _validation_table():
+    """The header and the rows (cells) of docs/multibody.md's validation table."""
+    with open(os.path.join(ROOT, "docs", "multibody.md"), encoding="utf-8") as fh:
+        text = fh.read()
+    section = text[text.index("## Validation"):text.index("## Benchmarks")]
+    lines = [line for line in section.splitlines() if line.startswith("|")]
+    return lines[:2], [[c.strip() for c in line.strip().strip("|").split("|")] for line in lines[2:]]
+
+
+def test_multibody_validation_doc_lists_the_rows_of_its_script():
+    """docs/multibody.md's table has the script's header and one row per problem the script
+    computes, in its order (no row the script does not print, none left out)."""
+    script = _validation_script()
+    header, rows = _validation_table()
+    assert header == script.HEADER
+    assert [r[0] for r in rows] == [name for name, _ in script.PROBLEMS]
+    assert all(len(r) == 5 for r in rows)
+
+
+@pytest.mark.slow  # the script's thirteen problems, dynamics included: about a minute
+def test_multibody_validation_doc_shows_the_values_the_script_prints():
+    """Each row of the doc's table: the value, the exact one and the tolerance the script gives
+    (relative rows to the 6 digits printed, 1e-5; round-off rows, exact value 0: both below the
+    tolerance)."""
+    script = _validation_script()
+    _, rows = _validation_table()
+    for (name, ours, ref, tol), cells in zip(script.rows(), rows):
+        assert cells[0] == name and float(cells[4]) == tol
+        if ref:
+            assert float(cells[1]) == pytest.approx(ours, rel=1e-5)
+            assert float(cells[2]) == pytest.approx(ref, rel=1e-5)
+            assert abs(ours / ref - 1) <= tol
+        else:
+            assert abs(ours) <= tol and abs(float(cells[1])) <= tol and float(cells[2]) == 0
