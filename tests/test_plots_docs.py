@@ -97,8 +97,8 @@ def test_transverse_shear_section_draws_the_shear_angle_of_the_fibres():
 
 
 def test_mode_panel_draws_buckling_modes_and_a_mechanism(tmp_path):
-    """The panel takes any result with model and shapes (buckling modes have no classes: drawn
-    as bending) and the modes of a mechanism (body coordinates after the plate's)."""
+    """The panel takes the modes of a mechanism (body coordinates after the plate's) and any
+    result with model and shapes (buckling modes have no classes: drawn as bending)."""
     mesh = ancf.rectangle(1.0, 0.1, 8, 1, 0.01)
     model = ancf.Model(mesh, ancf.Material(2.1e11, 0.3, 7850.0))
     model.fix(mesh.edge("x0"), "all")
@@ -108,6 +108,18 @@ def test_mode_panel_draws_buckling_modes_and_a_mechanism(tmp_path):
     modal = model.solve_modes(2)
     plot.mode_panel(modal, [0, 1], tmp_path / "mech.png")
     assert (tmp_path / "mech.png").stat().st_size > 5000
+    buckling = type("Buckled", (), {"model": model, "shapes": modal.shapes})()
+    plot.mode_panel(buckling, [0], tmp_path / "buckled.png")
+    assert (tmp_path / "buckled.png").stat().st_size > 5000
+
+
+def test_mode_panel_of_a_panel_rolled_beyond_a_half_circle(monkeypatch):
+    """Seen from above a 270-degree panel overlaps itself: no straight section is drawn (said
+    in the panel's title), the plan view still is."""
+    mesh = ancf.cylindrical_panel(0.3, 1.5 * np.pi, 1.0, 12, 2, 0.01)
+    modal = ancf.Model(mesh, ancf.Material(2.1e11, 0.3, 7850.0)).solve_modes(1)
+    fig = drawn_figure(monkeypatch, modal, [modal.n_rigid])
+    assert fig.axes[1].get_title().startswith("no section") and len(fig.axes[0].collections) >= 3
 
 
 def _modal_case(tmp_path):

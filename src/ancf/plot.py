@@ -98,7 +98,12 @@ class _Sampled:
         import matplotlib.tri as mtri
         if self._finder is None:
             self._tri = mtri.Triangulation(self.X[:, 0], self.X[:, 1], self.triangles)
-            self._finder = self._tri.get_trifinder()
+            try:
+                self._finder = self._tri.get_trifinder()
+            except RuntimeError:  # the plate overlaps itself seen from above: no straight section
+                self._finder = False
+        if self._finder is False:
+            return None
         A, B = np.asarray(A, float), np.asarray(B, float)
         t = np.linspace(0.0, 1.0, n)
         P = A + t[:, None] * (B - A)
@@ -306,6 +311,8 @@ def mode_figure(modal, indices, labels=None, amplitude=0.12, columns=4, classes=
             views.add(sec["view"])
         else:
             ax2.set_axis_off()
+            ax2.set_title("no section (the plate seen from above overlaps itself,\nor no straight line crosses it)",
+                          fontsize=7)
     handles = [Line2D([], [], color="0.45", ls="--", lw=0.8, label="undeformed outline"),
                Line2D([], [], color="k", lw=0.8, label="deformed outline, seen from above")]
     if mesh_lines:
