@@ -51,7 +51,6 @@ class _Sampled:
         self.X = X[first]
         self.size = size
         idx = inverse.ravel().reshape(mesh.n_elements, g, g)
-        self.index = idx
         a, b, c, d = idx[:, :-1, :-1], idx[:, :-1, 1:], idx[:, 1:, 1:], idx[:, 1:, :-1]
         self.triangles = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3),
                                          np.stack([a, c, d], -1).reshape(-1, 3)])
@@ -198,7 +197,7 @@ def mode_section(sampled, fields, kind="bending"):
     return out
 
 
-def _draw_section(ax, sec, size):
+def _draw_section(ax, sec):
     """The lower panel: ``sec`` from :func:`mode_section`, in a strip of height 0.32 x width
     (equal aspect: shapes and angles as drawn), amplitudes normalised (a mode's scale is free)."""
     from matplotlib.collections import LineCollection
@@ -307,7 +306,7 @@ def mode_figure(modal, indices, labels=None, amplitude=0.12, columns=4, classes=
         ax.set_title(labels[k] if labels else f"mode {i + 1}", fontsize=8)
         ax2 = fig.add_subplot(gs[2 * row + 1, col])
         if sec is not None:
-            _draw_section(ax2, sec, size)
+            _draw_section(ax2, sec)
             views.add(sec["view"])
         else:
             ax2.set_axis_off()
