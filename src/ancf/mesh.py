@@ -43,6 +43,7 @@ class Mesh:
         J = np.asarray(J, dtype=float).reshape(len(elements), 4, 3, 3)
         if not (np.all(np.isfinite(nodes)) and np.all(np.isfinite(e0)) and np.all(np.isfinite(J))):
             raise MeshError("nodes, e0 and J must be finite")
+        check_thickness(thickness, nodes, elements)
         self.nodes = nodes
         self.elements = elements.astype(np.int64)
         self.thickness = thickness
@@ -97,6 +98,48 @@ class Mesh:
         """Index of the node nearest to ``point`` (x, y, z) in the reference configuration."""
         d = np.linalg.norm(self.nodes - np.asarray(point, dtype=float), axis=1)
         return int(np.argmin(d))
+
+    def node_at(self, point, what=None):
+        """Index of the node nearest to ``point`` (x, y, z) [m], refused with a MeshError naming
+        ``what`` (default "point [x, y, z]"), the node and its distance when that is more than
+        half the largest diagonal of the elements at the node (the point is then not on the plate)."""
+        try:
+            p = np.asarray(point, dtype=float)
+        except (TypeError, ValueError):
+            p = np.zeros(0)
+        what = what or f"point {point!r}"
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise MeshError(f"{what}: expected three finite numbers [m]")
+        node = self.nearest_node(p)
+        d = float(np.linalg.norm(self.nodes[node] - p))
+        P = self.nodes[self.elements]
+        diag = np.maximum(np.linalg.norm(P[:, 2] - P[:, 0], axis=1), np.linalg.norm(P[:, 3] - P[:, 1], axis=1))
+        tol = 0.5 * float(diag[np.any(self.elements == node, axis=1)].max())
+        if d > tol:
+            raise MeshError(f"{what}: not on the plate; the nearest node {node} at "
+                            f"{np.round(self.nodes[node], 6).tolist()} is {d:.3g} m away, more than half the largest "
+                            f"diagonal of its elements ({tol:.3g} m)")
+        return node
+
+
+#: the admissible plate thickness: at least THIN times the plate's extent, at most THICK times
+#: its longest element edge
+THIN, THICK = 1e-6, 10.0
+
+
+def check_thickness(thickness, nodes, elements):
+    """MeshError unless THIN * (the plate's extent) <= H <= THICK * (its longest element edge):
+    a thinner plate has a singular stiffness in double precision, a thicker one is a block,
+    not a plate. [m]"""
+    size = float(np.ptp(nodes, axis=0).max())
+    P = nodes[elements]
+    edge = float(np.linalg.norm(P - np.roll(P, -1, axis=1), axis=2).max())
+    if thickness < THIN * size:
+        raise MeshError(f"thickness = {thickness:g} m: too thin for a plate {size:g} m across (at least "
+                        f"{THIN:g} times its size, {THIN * size:.3g} m)")
+    if thickness > THICK * edge:
+        raise MeshError(f"thickness = {thickness:g} m: too thick for elements of at most {edge:g} m (at most "
+                        f"{THICK:g} times the longest element edge, {THICK * edge:.3g} m)")
 
 
 # -- memory ------------------------------------------------------------------------
@@ -265,8 +308,10 @@ def quad_mesh(nodes, elements, thickness, normal=(0.0, 0.0, 1.0), check_memory=T
         raise MeshError("nodes: coordinates must be finite")
     if check_memory:
         check_mesh_memory(len(nodes), len(elements))
-    elements, flipped = orient(nodes, elements.astype(np.int64), normal)
+    given = elements.astype(np.int64)
+    elements, flipped = orient(nodes, given, normal)
     P = nodes[elements]  # (ne, 4, 3)
+    mean_normal = _element_normals(nodes, elements)
     # bilinear map X(xi, eta) = sum N_n P_n; derivatives at the 4 nodes
     from .shape import NODE_XI
     J = np.zeros((len(elements), 4, 3, 3))
@@ -281,6 +326,12 @@ def quad_mesh(nodes, elements, thickness, normal=(0.0, 0.0, 1.0), check_memory=T
         if np.any(bad):
             raise MeshError(f"elements {np.flatnonzero(bad)[:5].tolist()}: degenerate or self-intersecting "
                             "quadrilateral (zero Jacobian at a node)")
+        folded = np.einsum("ec,ec->e", normal_n, mean_normal) <= 1e-12 * area * np.linalg.norm(mean_normal, axis=1)
+        if np.any(folded):
+            k = int(np.flatnonzero(folded)[0])
+            raise MeshError(f"element {k} (nodes {given[k].tolist()}): self-intersecting (bow-tie) or non-convex "
+                            f"quadrilateral: the Jacobian of its map changes sign at its node {int(elements[k, n])}; "
+                            "give its nodes in order around the element (a convex quadrilateral)")
         J[:, n, :, 0] = a1
         J[:, n, :, 1] = a2
         J[:, n, :, 2] = 0.5 * thickness * normal_n / area[:, None]
