@@ -6,7 +6,10 @@ model after the loads (``build_multibody``), reported in result.json and VTK
 A joint or spring side (``a``, ``b``) is ``"ground"``, the ``name`` of a body, a plate node
 index, or ``{at = [x, y, z]}`` (the plate node nearest to that reference position). Drivers
 are expressions of the time ``t`` ("0.5 * pi * (1 - cos(pi * t / 2)) / 2", with sin cos tan
-exp log sqrt abs tanh atan min max pi, + - * / **, comparisons and "a if t < 1 else b").
+exp log sqrt abs tanh atan of one argument, min max of two or more, pi, + - * / **, comparisons
+and "a if t < 1 else b"), checked before a case runs at t = 0 and, for a dynamic analysis, at 33
+instants up to t_end. A side ``{at = [x, y, z]}`` must lie within half an element diagonal of its
+node.
 """
 import ast
 import math
@@ -58,19 +61,40 @@ SPECS = {"bodies": BODY, "joints": JOINT, "springs": SPRING}
 
 _FUNCS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "exp": math.exp, "log": math.log, "sqrt": math.sqrt,
           "abs": abs, "tanh": math.tanh, "atan": math.atan, "min": min, "max": max}
+#: the number of arguments of each function: one, or (at least 2, any) for min and max
+_ARITY = {**{k: 1 for k in _FUNCS}, "min": (2, None), "max": (2, None)}
 _CONSTS = {"pi": math.pi}
 _OPS = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
         ast.Div: lambda a, b: a / b, ast.Pow: lambda a, b: a ** b}
 _CMP = {ast.Lt: lambda a, b: a < b, ast.LtE: lambda a, b: a <= b, ast.Gt: lambda a, b: a > b,
         ast.GtE: lambda a, b: a >= b}
+#: the syntax an expression of t may use
+_NODES = (ast.Expression, ast.Constant, ast.Name, ast.Load, ast.UnaryOp, ast.USub, ast.UAdd, ast.BinOp, ast.Call,
+          ast.Compare, ast.IfExp, *_OPS, *_CMP)
 
 
 def compile_time_function(text):
-    """A function f(t) from an expression of t (see the module docstring); ValueError else."""
-    try:
-        tree = ast.parse(str(text), mode="eval")
-    except SyntaxError:
-        raise ValueError(f"{text!r} is not a valid expression of t") from None
+    """A function f(t) from an expression of t (see the module docstring; each function with its
+    number of arguments); InputError (a ValueError) for anything else. f raises InputError
+    naming the time t [s] where it cannot be evaluated (the logarithm of a negative number, a
+    complex power) or is not finite."""
+    from ..case.predicate import check_call, parse_expression
+    from ..errors import InputError
+    tree = parse_expression(str(text))
+    called = {id(n.func) for n in ast.walk(tree) if isinstance(n, ast.Call)}
+    for n in ast.walk(tree):
+        if isinstance(n, ast.Call):
+            if not (isinstance(n.func, ast.Name) and n.func.id in _FUNCS):
+                raise InputError(f"only the functions {', '.join(_FUNCS)} may be called")
+            check_call(n, _ARITY[n.func.id])
+        elif isinstance(n, ast.Name) and id(n) not in called and n.id not in ("t", *_CONSTS):
+            raise InputError(f"unknown name {n.id!r} (the time is t)" if n.id not in _FUNCS
+                             else f"{n.id} is a function: call it as {n.id}(...)")
+        elif not isinstance(n, _NODES) or (isinstance(n, ast.Compare) and len(n.ops) != 1):
+            raise InputError(f"{type(n).__name__} is not allowed in an expression of t"
+                             + (" (compare two values: write a < t and t < b)" if isinstance(n, ast.Compare) else ""))
+        elif isinstance(n, ast.Constant) and (isinstance(n.value, bool) or not isinstance(n.value, (int, float))):
+            raise InputError(f"{n.value!r}: only numbers are allowed as constants")
 
     def ev(n, t):
         if isinstance(n, ast.Expression):
@@ -82,7 +106,7 @@ def compile_time_function(text):
                 return t
             if n.id in _CONSTS:
                 return _CONSTS[n.id]
-            raise ValueError(f"unknown name {n.id!r} (the time is t)")
+            raise InputError(f"unknown name {n.id!r} (the time is t)")
         if isinstance(n, ast.UnaryOp) and isinstance(n.op, (ast.USub, ast.UAdd)):
             v = ev(n.operand, t)
             return -v if isinstance(n.op, ast.USub) else v
@@ -94,10 +118,21 @@ def compile_time_function(text):
             return _CMP[type(n.ops[0])](ev(n.left, t), ev(n.comparators[0], t))
         if isinstance(n, ast.IfExp):
             return ev(n.body, t) if ev(n.test, t) else ev(n.orelse, t)
-        raise ValueError(f"{type(n).__name__} is not allowed in an expression of t")
+        raise InputError(f"{type(n).__name__} is not allowed in an expression of t")
 
     def f(t):
-        return float(ev(tree, float(t)))
+        try:
+            v = ev(tree, float(t))
+            if isinstance(v, complex):
+                raise ValueError("a complex number")
+            v = float(v)
+        except InputError:
+            raise
+        except (ValueError, ArithmeticError, TypeError) as exc:
+            raise InputError(f"cannot be evaluated at t = {float(t):g} s ({exc})") from None
+        if not math.isfinite(v):
+            raise InputError(f"is {v} at t = {float(t):g} s (not finite)")
+        return v
 
     f(0.0)  # checks the names and operations once
     return f
@@ -165,7 +200,7 @@ def validate_multibody(data, source):
                 if kind == "expression of t" and isinstance(v, str):
                     try:
                         compile_time_function(v)
-                    except (ValueError, ArithmeticError) as exc:
+                    except ValueError as exc:
                         raise CaseError(f"{where} {key} = {v!r}: {exc}") from None
                 table[key] = v
             items.append(table)
@@ -187,18 +222,27 @@ def validate_multibody(data, source):
     return out
 
 
-def _side(model, bodies, v):
+def _side(model, bodies, v, what):
     from .bodies import GROUND
     if isinstance(v, dict):
-        return model.mesh.nearest_node(v["at"])
+        return model.mesh.node_at(v["at"], f"{what} = {{at = {list(v['at'])}}}")
     if isinstance(v, str):
         return GROUND if v == "ground" else bodies[v]
     return int(v)
 
 
+def driver_times(analysis):
+    """The times [s] at which a case's drivers are checked before it runs: t = 0 (static,
+    modal, path, buckling), or 33 instants over [0, t_end] of a dynamic analysis."""
+    if analysis.get("type") == "dynamic" and analysis.get("t_end"):
+        return np.linspace(0.0, analysis["t_end"], 33)
+    return np.zeros(1)
+
+
 def build_multibody(model, case, source="<case>"):
     """Add the case's bodies, joints (and drivers) and springs to ``model``; CaseError names
-    the table on failure."""
+    the table on failure. Drivers are evaluated, with their derivatives, at
+    :func:`driver_times` first, so a driver that fails at some time is refused before the run."""
     from .bodies import RigidBody
     bodies = {}
     for i, b in enumerate(case.get("bodies", [])):
@@ -213,20 +257,29 @@ def build_multibody(model, case, source="<case>"):
             bodies[b["name"]] = model.add_body(body)
         except (AncfError, ValueError) as exc:
             raise CaseError(f"{source}: [[bodies]] #{i + 1} ({b['name']!r}): {exc}") from None
+    times = driver_times(case.get("analysis", {}))
     for i, j in enumerate(case.get("joints", [])):
+        where = f"{source}: [[joints]] #{i + 1} ({j['kind']}{'' if j['name'] is None else ', ' + repr(j['name'])})"
         try:
-            joint = model.add_joint(j["kind"], _side(model, bodies, j["a"]), _side(model, bodies, j["b"]), j["point"],
-                                    j["axis"], j["name"])
+            joint = model.add_joint(j["kind"], _side(model, bodies, j["a"], "a"), _side(model, bodies, j["b"], "b"),
+                                    j["point"], j["axis"], j["name"])
             for key in ("angle", "angular_velocity", "translation"):
                 if j[key] is not None:
                     f = compile_time_function(j[key])
                     model.add_driver(joint, **{key: f})
+                    joint.driver.label = f"{where} {key} = {j[key]!r}"
         except (AncfError, ValueError) as exc:
-            raise CaseError(f"{source}: [[joints]] #{i + 1} ({j['kind']}): {exc}") from None
+            raise CaseError(f"{where}: {exc}") from None
+        if joint.driver is not None:
+            try:
+                joint.driver.check(times)
+            except AncfError as exc:
+                raise CaseError(str(exc)) from None
     for i, s in enumerate(case.get("springs", [])):
         try:
-            model.add_spring(s["kind"], _side(model, bodies, s["a"]), _side(model, bodies, s["b"]), s["stiffness"],
-                             s["damping"], s["point_a"], s["point_b"], s["length"], s["axis"], s["angle"], s["name"])
+            model.add_spring(s["kind"], _side(model, bodies, s["a"], "a"), _side(model, bodies, s["b"], "b"),
+                             s["stiffness"], s["damping"], s["point_a"], s["point_b"], s["length"], s["axis"],
+                             s["angle"], s["name"])
         except (AncfError, ValueError) as exc:
             raise CaseError(f"{source}: [[springs]] #{i + 1} ({s['kind']}): {exc}") from None
 
@@ -261,6 +314,7 @@ def reference_notes():
     """Lines of the case-file reference that introduce the mechanism sections."""
     return ["## Mechanisms: [[bodies]], [[joints]], [[springs]]", "",
             "Rigid bodies, joints with their drivers, and spring-dampers (docs/multibody.md). A side `a` / `b` is "
-            '`"ground"`, a body `name`, a plate node index or `{at = [x, y, z]}` (the nearest node); drivers are '
-            "expressions of `t` (sin cos tan exp log sqrt abs tanh atan min max pi, comparisons, "
-            "`a if t < 1 else b`).", ""]
+            '`"ground"`, a body `name`, a plate node index or `{at = [x, y, z]}` (the nearest node, which must lie '
+            "within half the largest diagonal of its elements); drivers are expressions of `t` (sin cos tan exp log "
+            "sqrt abs tanh atan of one argument, min max of two or more, pi, comparisons, `a if t < 1 else b`), "
+            "evaluated before the run at t = 0 and (dynamic) at 33 instants up to `t_end`.", ""]

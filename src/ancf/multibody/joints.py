@@ -56,7 +56,8 @@ class Joint:
                                  + ("two perpendicular cross axes [[axis on a], [axis on b]]" if kind == "universal"
                                     else "the hinge or slide direction") + ")")
             if kind == "universal":
-                ax = np.asarray(axis, dtype=float)
+                from .bodies import _array
+                ax = _array("universal joint axis", axis, "two non-zero vectors [[axis fixed in a], [axis fixed in b]]")
                 if ax.shape != (2, 3) or not np.all(np.isfinite(ax)) or min(np.linalg.norm(ax, axis=1)) == 0:
                     raise InputError(f"universal joint axis = {axis!r}: expected two non-zero vectors "
                                      "[[axis fixed in a], [axis fixed in b]]")
@@ -85,27 +86,43 @@ class Joint:
 class Driver:
     """A prescribed joint motion: ``kind`` "angle" [rad], "angular_velocity" [rad/s] (the angle
     is its integral from t = 0) or "translation" [m], ``f`` a function of time t [s] (or a
-    number). Derivatives by central differences."""
+    number). Derivatives by central differences. ``label`` names it in errors (default: the
+    driver kind); a value f(t) that cannot be evaluated or is not finite raises InputError
+    naming the label and t."""
 
-    def __init__(self, kind, f):
+    def __init__(self, kind, f, label=None):
         if kind not in DRIVEN:
             raise InputError(f"driver {kind!r}: expected one of {', '.join(DRIVEN)}")
+        self.label = label or f"driver {kind}"
         if not callable(f):
-            value = float(f)
+            try:
+                value = float(f)
+            except (TypeError, ValueError):
+                raise InputError(f"{self.label} = {f!r}: expected a finite number or a function of time") from None
             if not np.isfinite(value):
-                raise InputError(f"driver {kind} = {f!r}: expected a finite number or a function of time")
+                raise InputError(f"{self.label} = {f!r}: expected a finite number or a function of time")
             f = (lambda t, v=value: v)
         self.kind, self.f = kind, f
         self._cache = {}
-        v = self.value(0.0)
-        if not np.isfinite(v):
-            raise InputError(f"driver {kind}: f(0) = {v!r} is not finite")
+        self.value(0.0)
 
     def _f(self, t):
-        v = float(self.f(t))
+        from ..errors import AncfError
+        try:
+            v = float(self.f(t))
+        except AncfError as exc:
+            raise InputError(f"{self.label}: {exc}") from None
+        except (ValueError, ArithmeticError, TypeError) as exc:
+            raise InputError(f"{self.label}: cannot be evaluated at t = {t:g} s ({exc})") from None
         if not np.isfinite(v):
-            raise InputError(f"driver {self.kind}: f({t:g}) = {v!r} is not finite")
+            raise InputError(f"{self.label}: f({t:g}) = {v!r} is not finite")
         return v
+
+    def check(self, times):
+        """Evaluate the value and its derivatives at ``times`` [s] (InputError names the first
+        time where it fails)."""
+        for t in times:
+            self.derivatives(float(t))
 
     def value(self, t):
         """theta(t) [rad] or s(t) [m]."""
@@ -251,7 +268,8 @@ def check_driver(joint, kind):
 
 
 def _vector(name, value):
-    v = np.asarray(value, dtype=float)
+    from .bodies import _array
+    v = _array(name, value, "three finite numbers")
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise InputError(f"{name} = {value!r}: expected three finite numbers")
     return v

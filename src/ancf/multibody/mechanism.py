@@ -88,7 +88,7 @@ class Multibody:
                              f"of time t), got {sorted(given) or 'none'}")
         (kind, f), = given.items()
         check_driver(joint, kind)
-        joint.driver = Driver(kind, f)
+        joint.driver = Driver(kind, f, label=f"{joint!r}: {kind} driver")
         return joint
 
     def add_spring(self, kind, a, b, stiffness, damping=0.0, point_a=None, point_b=None, length=None, axis=None,
