@@ -14,6 +14,35 @@ from .errors import MaterialError
 
 #: kernel law codes: S = D E, compressible Neo-Hooke, compressible Mooney-Rivlin
 LINEAR, NEO_HOOKE, MOONEY_RIVLIN = 0, 1, 2
+#: largest modulus [Pa] (diamond: 1.2e12) and density [kg/m^3] (osmium: 2.3e4) a law accepts
+MAX_MODULUS, MAX_DENSITY = 1e15, 1e8
+#: largest ply angle magnitude [deg]
+MAX_ANGLE_DEG = 360.0
+
+
+def _modulus(name, value, why="a modulus in Pa", strict=True):
+    """A modulus in (0, MAX_MODULUS] Pa ([0, MAX_MODULUS] when not ``strict``), or MaterialError."""
+    lo = "> 0" if strict else ">= 0"
+    return _check(name, value, lambda v: (v > 0 if strict else v >= 0) and v <= MAX_MODULUS,
+                  f"must be {lo} and at most {MAX_MODULUS:g} Pa ({why})")
+
+
+def _density(value):
+    return _check("rho", value, lambda v: 0 <= v <= MAX_DENSITY,
+                  f"must be >= 0 and at most {MAX_DENSITY:g} kg/m^3 (density)")
+
+
+def _shear_factor(k_s):
+    """(k_s, given): the shear correction factor (default 1) and whether it was given."""
+    if k_s is None:
+        return 1.0, False
+    return _check("k_s", k_s, lambda v: 0 < v <= 10, "must lie in (0, 10] (shear correction factor)"), True
+
+
+def _not_taken(law, k_s):
+    if k_s is not None:
+        raise MaterialError(f"{law}: k_s = {k_s!r}: this law has no plane-stress form, so no shear correction "
+                            "factor (only Material and Orthotropic take k_s, for P48ps); remove it")
 
 
 class Law:
@@ -56,14 +85,15 @@ class Law:
 
 class Material(Law):
     """Isotropic St. Venant-Kirchhoff material: Young's modulus ``E`` [Pa], Poisson's ratio ``nu``
-    [-], density ``rho`` [kg/m^3], shear correction factor ``k_s`` [-] (plane-stress law only)."""
+    [-], density ``rho`` [kg/m^3], shear correction factor ``k_s`` [-] (default 1; used by the
+    plane-stress law of P48ps only, so the 3D element variants refuse a law given one)."""
 
-    def __init__(self, E, nu, rho=0.0, k_s=1.0):
-        self.E = _check("E", E, lambda v: v > 0, "must be > 0 (Young's modulus in Pa)")
+    def __init__(self, E, nu, rho=0.0, k_s=None):
+        self.E = _modulus("E", E, "Young's modulus")
         self.nu = _check("nu", nu, lambda v: -1.0 < v < 0.5,
                          "must lie in (-1, 0.5) for a compressible St. Venant-Kirchhoff material")
-        self.rho = _check("rho", rho, lambda v: v >= 0, "must be >= 0 (density in kg/m^3)")
-        self.k_s = _check("k_s", k_s, lambda v: v > 0, "must be > 0 (shear correction factor)")
+        self.rho = _density(rho)
+        self.k_s, self.k_s_given = _shear_factor(k_s)
 
     @property
     def G(self):
@@ -97,7 +127,7 @@ class Linear(Law):
         if np.abs(D - D.T).max() > 1e-12 * np.abs(D).max() or np.linalg.eigvalsh(D).min() <= 0:
             raise MaterialError(f"{name}: D must be symmetric positive definite")
         self.D = D
-        self.rho = _check("rho", rho, lambda v: v >= 0, "must be >= 0 (density in kg/m^3)")
+        self.rho = _density(rho)
         self.isotropic = bool(isotropic)
         self._name = name
 
@@ -115,17 +145,19 @@ class Orthotropic(Law):
     """Orthotropic St. Venant-Kirchhoff law in its axes (1 fibre, 2 in-plane transverse, 3 normal):
     ``E`` = (E1, E2, E3) [Pa], ``nu`` = (nu12, nu13, nu23) [-] (nu_ij = -E_jj / E_ii under S_ii,
     nu_ji = nu_ij E_j / E_i), ``G`` = (G12, G13, G23) [Pa], ``rho`` [kg/m^3], ``k_s`` [-]
-    (transverse shear factor of the plane-stress form). S = D E with D the inverse of the
-    compliance, which must be positive definite."""
+    (transverse shear factor of the plane-stress form of P48ps, default 1). S = D E with D the
+    inverse of the compliance, which must be positive definite."""
 
     isotropic = False
 
-    def __init__(self, E, nu, G, rho=0.0, k_s=1.0):
-        self.E = _triple("E", E, lambda v: v > 0, "Young's moduli (E1, E2, E3) must be > 0 (Pa)")
+    def __init__(self, E, nu, G, rho=0.0, k_s=None):
+        self.E = _triple("E", E, lambda v: 0 < v <= MAX_MODULUS,
+                         f"Young's moduli (E1, E2, E3) must be > 0 and at most {MAX_MODULUS:g} Pa")
         self.nu = _triple("nu", nu, lambda v: True, "Poisson's ratios (nu12, nu13, nu23)")
-        self.G = _triple("G", G, lambda v: v > 0, "shear moduli (G12, G13, G23) must be > 0 (Pa)")
-        self.rho = _check("rho", rho, lambda v: v >= 0, "must be >= 0 (density in kg/m^3)")
-        self.k_s = _check("k_s", k_s, lambda v: v > 0, "must be > 0 (shear correction factor)")
+        self.G = _triple("G", G, lambda v: 0 < v <= MAX_MODULUS,
+                         f"shear moduli (G12, G13, G23) must be > 0 and at most {MAX_MODULUS:g} Pa")
+        self.rho = _density(rho)
+        self.k_s, self.k_s_given = _shear_factor(k_s)
         (E1, E2, E3), (n12, n13, n23) = self.E, self.nu
         Cn = np.array([[1 / E1, -n12 / E1, -n13 / E1], [-n12 / E1, 1 / E2, -n23 / E2], [-n13 / E1, -n23 / E2, 1 / E3]])
         if np.linalg.eigvalsh(Cn).min() <= 0:
@@ -163,14 +195,15 @@ class Orthotropic(Law):
 class Ply:
     """One ply of a laminate: a law (``Material``, ``Orthotropic``, a hyperelastic law),
     its ``thickness`` [m] > 0 and ``angle_deg``, the angle of its axis 1 from the element's
-    reference r_x direction projected on the mid-surface, about the normal [deg]."""
+    reference r_x direction projected on the mid-surface, about the normal [deg], |angle| <= 360."""
 
     def __init__(self, material, thickness, angle_deg=0.0):
         if not isinstance(material, Law) or isinstance(material, Laminate):
             raise MaterialError(f"Ply: material = {material!r}: expected a material law (not a laminate)")
         self.material = material
         self.thickness = _check("ply thickness", thickness, lambda v: v > 0, "must be > 0 (m)")
-        self.angle_deg = _check("ply angle_deg", angle_deg, lambda v: True, "the ply angle in degrees")
+        self.angle_deg = _check("ply angle_deg", angle_deg, lambda v: abs(v) <= MAX_ANGLE_DEG,
+                                f"must lie in [-{MAX_ANGLE_DEG:g}, {MAX_ANGLE_DEG:g}] (the ply angle in degrees)")
 
     def __repr__(self):
         return f"Ply({self.material!r}, {self.thickness:g}, {self.angle_deg:g})"
@@ -182,7 +215,11 @@ class Laminate(Law):
     thickness-weighted mean density (the mass matrix uses each ply's own)."""
 
     def __init__(self, plies):
-        plies = list(plies) if not isinstance(plies, Ply) else [plies]
+        given = plies
+        try:
+            plies = list(plies) if not isinstance(plies, (Ply, str, bytes)) else [plies]
+        except TypeError:
+            raise MaterialError(f"Laminate: plies = {given!r}: expected a list of ancf.Ply") from None
         if not plies or not all(isinstance(p, Ply) for p in plies):
             raise MaterialError(f"Laminate: expected a list of ancf.Ply, got {plies!r}")
         self.layers = plies
@@ -236,10 +273,11 @@ class NeoHookean(Law):
 
     code = NEO_HOOKE
 
-    def __init__(self, E, nu, rho=0.0):
-        self.E = _check("E", E, lambda v: v > 0, "must be > 0 (Young's modulus in Pa)")
+    def __init__(self, E, nu, rho=0.0, k_s=None):
+        _not_taken("NeoHookean", k_s)
+        self.E = _modulus("E", E, "Young's modulus")
         self.nu = _check("nu", nu, lambda v: -1.0 < v < 0.5, "must lie in (-1, 0.5) for a compressible law")
-        self.rho = _check("rho", rho, lambda v: v >= 0, "must be >= 0 (density in kg/m^3)")
+        self.rho = _density(rho)
         self.mu = self.E / (2.0 * (1.0 + self.nu))
         self.lam = self.E * self.nu / ((1.0 + self.nu) * (1.0 - 2.0 * self.nu))
 
@@ -264,13 +302,14 @@ class MooneyRivlin(Law):
 
     code = MOONEY_RIVLIN
 
-    def __init__(self, c10, c01, kappa, rho=0.0):
-        self.c10 = _check("c10", c10, lambda v: v >= 0, "must be >= 0 (Pa)")
-        self.c01 = _check("c01", c01, lambda v: v >= 0, "must be >= 0 (Pa)")
+    def __init__(self, c10, c01, kappa, rho=0.0, k_s=None):
+        _not_taken("MooneyRivlin", k_s)
+        self.c10 = _modulus("c10", c10, strict=False)
+        self.c01 = _modulus("c01", c01, strict=False)
         if self.c10 + self.c01 <= 0:
             raise MaterialError(f"c10 + c01 = {self.c10 + self.c01!r}: must be > 0 (shear modulus mu = 2 (c10 + c01))")
-        self.kappa = _check("kappa", kappa, lambda v: v > 0, "must be > 0 (bulk modulus in Pa)")
-        self.rho = _check("rho", rho, lambda v: v >= 0, "must be >= 0 (density in kg/m^3)")
+        self.kappa = _modulus("kappa", kappa, "bulk modulus")
+        self.rho = _density(rho)
 
     def parameters(self):
         return np.array([self.c10, self.c01, self.kappa, 0.0])
@@ -458,7 +497,8 @@ def rotate_about_normal(D, angle):
 class Regions:
     """Materials by region: ``Regions((predicate, law), ..., default=law)``. Each element takes
     the law of the first predicate(x, y, z) true at its reference centre (vectorised over the
-    elements, as ``Mesh.nodes_where``), else ``default``."""
+    elements, as ``Mesh.nodes_where``), else ``default``; a region that gives no element its
+    law is an error."""
 
     def __init__(self, *pairs, default=None):
         for p in pairs:
@@ -490,8 +530,13 @@ class MaterialMap:
             centre = mesh.nodes[mesh.elements].mean(axis=1)
             idx = np.full(ne, -1, dtype=np.int64)
             laws = []
-            for pred, law in material.pairs:
-                hit = np.asarray(pred(*centre.T), dtype=bool) & (idx < 0)
+            for i, (pred, law) in enumerate(material.pairs):
+                match = np.broadcast_to(np.asarray(pred(*centre.T), dtype=bool), (ne,))
+                hit = match & (idx < 0)
+                if not hit.any():
+                    raise MaterialError(f"Regions: region {i} ({law!r}) matches no element"
+                                        + (" that an earlier region has not taken" if match.any() else "")
+                                        + " (predicates are tested at the element centres); check its predicate")
                 idx[hit] = len(laws)
                 laws.append(law)
             if material.default is not None:
@@ -560,7 +605,7 @@ def law_from_table(t, named=None, where="[material]", _seen=()):
             raise MaterialError(f"{where} {k} = {t[k]!r}: law = {law!r} takes one number")
         return t[k]
     rho = 0.0 if t.get("rho") is None else t["rho"]
-    k_s = 1.0 if t.get("k_s") is None else t["k_s"]
+    k_s = t.get("k_s")
     if law == "svk":
         need("E", "nu")
         return Material(scalar("E"), scalar("nu"), rho, k_s)

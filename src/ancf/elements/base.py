@@ -68,6 +68,17 @@ class ElementVariant:
         """The law this variant uses for ``material`` (the full 3D law by default)."""
         return material
 
+    def uses_k_s(self):
+        """True when this variant's law form uses a law's shear correction factor k_s (the
+        plane-stress form of P48ps); the 3D forms ignore it."""
+        from ..errors import AncfError
+        from ..materials import Material
+        try:
+            soft, stiff = (self.law(Material(1.0, 0.0, k_s=k)).stiffness() for k in (0.5, 1.0))
+        except AncfError:
+            return False
+        return not (soft == stiff).all()
+
     def __repr__(self):
         return f"<element {self.name}: {self.description}>"
 

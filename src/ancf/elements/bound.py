@@ -156,6 +156,16 @@ class PointLaws:
         return S
 
 
+def _refuse_unused_k_s(variant, law):
+    """MaterialError when ``law`` (or a ply of it) was given a shear correction factor k_s that
+    ``variant`` does not use."""
+    for ply_law, *_ in law.plies():
+        if getattr(ply_law, "k_s_given", False):
+            raise MaterialError(f"k_s = {ply_law.k_s:g} of {ply_law!r}: element {variant.name} uses the full 3D law, "
+                                "which has no shear correction factor (only the plane-stress law of P48ps uses k_s); "
+                                "remove k_s or use element P48ps")
+
+
 class ElementSet:
     """An element variant bound to elements, a quadrature rule and their materials.
 
@@ -173,6 +183,9 @@ class ElementSet:
         self.order = tuple(order)
         used = np.unique(self.materials.index)
         self.forms = {int(k): self.variant.law(self.materials.laws[k]) for k in used}  # the variant's law forms
+        if not self.variant.uses_k_s():
+            for k in used:
+                _refuse_unused_k_s(self.variant, self.materials.laws[k])
         for law in self.forms.values():
             if law.thickness is not None and abs(law.thickness - mesh.thickness) > 1e-6 * mesh.thickness:
                 raise MaterialError(f"{law!r}: its plies add up to {law.thickness:g} but the plate is "

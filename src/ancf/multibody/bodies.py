@@ -39,8 +39,16 @@ class _Ground:
 GROUND = _Ground()
 
 
+def _array(name, value, what):
+    """``value`` as a float array, or an InputError naming ``name`` and what was expected."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} = {value!r}: expected {what}") from None
+
+
 def vector3(name, value):
-    v = np.asarray(value, dtype=float)
+    v = _array(name, value, "three finite numbers")
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise InputError(f"{name} = {value!r}: expected three finite numbers")
     return v
@@ -48,7 +56,7 @@ def vector3(name, value):
 
 def rotation_matrix(name, value, tol=1e-9):
     """A 3 x 3 proper rotation (orthonormal, det +1) or an InputError naming ``name``."""
-    A = np.asarray(value, dtype=float)
+    A = _array(name, value, "a 3 x 3 rotation matrix")
     if A.shape != (3, 3) or not np.all(np.isfinite(A)):
         raise InputError(f"{name}: expected a 3 x 3 rotation matrix, got shape {A.shape}")
     err = np.abs(A.T @ A - np.eye(3)).max()
@@ -81,10 +89,11 @@ class RigidBody:
 
     def __init__(self, mass, inertia, position, orientation=None, *, velocity=None, angular_velocity=None,
                  size=None, name=None):
-        mass = float(mass)
-        if not (np.isfinite(mass) and mass > 0):
+        m = _array("rigid body mass", mass, "a positive number of kg")
+        if m.shape != () or not (np.isfinite(m) and m > 0):
             raise InputError(f"rigid body mass = {mass!r}: must be a positive number of kg")
-        I = np.asarray(inertia, dtype=float)
+        mass = float(m)
+        I = _array("rigid body inertia", inertia, "a 3 x 3 matrix or 3 principal values [kg m^2]")
         if I.shape == (3,):
             I = np.diag(I)
         if I.shape != (3, 3) or not np.all(np.isfinite(I)):
