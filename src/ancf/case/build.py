@@ -116,6 +116,7 @@ def build_model(case, check_memory=True, model_memory=True):
         raise CaseError(f"{src}: {exc}") from None
     except AncfError as exc:
         raise CaseError(f"{src}: [geometry]: {exc}") from None
+    _check_regions(mesh, case.get("regions", []), src)
     el = case["element"]
     try:
         material = build_material(case)
@@ -131,7 +132,8 @@ def build_model(case, check_memory=True, model_memory=True):
         try:
             nodes = select_nodes(mesh, con)
             if len(nodes) == 0:
-                raise CaseError("the node selection is empty")
+                key = next(k for k in ("edge", "nodes", "where") if con[k] is not None)
+                raise CaseError(f"{key} = {con[key]!r}: selects no node")
             model.fix(nodes, con["fix"], con["value"])
         except (AncfError, ValueError) as exc:
             raise CaseError(f"{where}: {exc}") from None
@@ -147,6 +149,11 @@ def build_model(case, check_memory=True, model_memory=True):
         from ..multibody.case import build_multibody
         build_multibody(model, case, src)
     points = [_on_plate(model, p, f"{src}: [output] points[{i}]") for i, p in enumerate(case["output"]["points"])]
+    if case["analysis"].get("at") is not None:  # the node a path analysis controls or monitors
+        try:
+            mesh.node_at(case["analysis"]["at"], f"[analysis] at = {case['analysis']['at']!r}")
+        except AncfError as exc:
+            raise CaseError(f"{src}: {exc}") from None
     if case["analysis"]["type"] in ("static", "path", "buckling") and not model.multibody:  # mechanisms: checked by their solver
         from ..solvers.static import check_constrained
         try:
@@ -154,6 +161,23 @@ def build_model(case, check_memory=True, model_memory=True):
         except AncfError as exc:
             raise CaseError(f"{src}: [[constraints]]: {exc}") from None
     return model, points
+
+
+def _check_regions(mesh, regions, src):
+    """CaseError for a [[regions]] table whose predicate holds at no element centre, or only at
+    centres an earlier region has taken."""
+    centre = mesh.nodes[mesh.elements].mean(axis=1)
+    taken = np.zeros(mesh.n_elements, dtype=bool)
+    for i, r in enumerate(regions):
+        try:
+            match = np.broadcast_to(np.asarray(compile_predicate(r["where"])(*centre.T), dtype=bool), taken.shape)
+        except AncfError as exc:
+            raise CaseError(f"{src}: [[regions]] #{i + 1} where = {r['where']!r}: {exc}") from None
+        if not (match & ~taken).any():
+            raise CaseError(f"{src}: [[regions]] #{i + 1} where = {r['where']!r}: matches no element"
+                            + (" that an earlier region has not taken" if match.any() else "")
+                            + " (the predicate is tested at the element centres)")
+        taken |= match
 
 
 def build_material(case):

@@ -20,7 +20,8 @@ REQUIRED = object()
 SECTIONS = {
     "geometry": [
         ("type", STRING, "rectangle", "mesh kind", ("rectangle", "quad_mesh", "gmsh", "cylindrical_panel")),
-        ("thickness", NUMBER, REQUIRED, "plate thickness H [m], > 0", None),
+        ("thickness", NUMBER, REQUIRED, "plate thickness H [m], at least 1e-6 times the plate's size and at most 10 "
+         "times its longest element edge", None),
         ("lx", NUMBER, None, "rectangle: length in x [m]", None),
         ("ly", NUMBER, None, "rectangle: length in y [m]", None),
         ("nx", INTEGER, None, "rectangle / cylindrical_panel: elements along x (arc)", None),
@@ -43,7 +44,8 @@ SECTIONS = {
         ("law", STRING, "svk", "material law (svk: isotropic St. Venant-Kirchhoff)", ("svk", "orthotropic",
                                                                                    "neo-hooke", "mooney-rivlin",
                                                                                    "laminate")),
-        ("E", NUMBER_OR_3, None, "Young's modulus [Pa], > 0 (svk, neo-hooke); orthotropic: (E1, E2, E3)", None),
+        ("E", NUMBER_OR_3, None, "Young's modulus [Pa], in (0, 1e15] (svk, neo-hooke); orthotropic: (E1, E2, E3)",
+         None),
         ("nu", NUMBER_OR_3, None, "Poisson's ratio, in (-1, 0.5) (svk, neo-hooke); orthotropic: (nu12, nu13, nu23)",
          None),
         ("G", VECTOR3, None, "orthotropic: shear moduli (G12, G13, G23) [Pa]", None),
@@ -52,9 +54,10 @@ SECTIONS = {
         ("kappa", NUMBER, None, "mooney-rivlin: bulk modulus [Pa]", None),
         ("plies", TABLES, None, "laminate: plies bottom to top, {material = NAME of [materials.NAME], "
          "thickness [m], angle [deg] from r_x}", None),
-        ("rho", NUMBER, None, "density [kg/m^3], >= 0, default 0 (> 0 for modal and dynamic analyses; a laminate "
-         "takes its plies')", None),
-        ("k_s", NUMBER, 1.0, "shear correction factor (plane-stress law)", None),
+        ("rho", NUMBER, None, "density [kg/m^3], in [0, 1e8], default 0 (> 0 for modal and dynamic analyses; a "
+         "laminate takes its plies')", None),
+        ("k_s", NUMBER, None, "svk, orthotropic: shear correction factor of the plane-stress law of P48ps, in "
+         "(0, 10], default 1 (the other elements use the 3D law and refuse it)", None),
     ],
     "analysis": [
         ("type", STRING, REQUIRED, "what to solve", ("static", "modal", "dynamic", "path", "buckling")),
@@ -91,13 +94,15 @@ SECTIONS = {
 }
 # list sections: [[constraints]], [[loads]], [[regions]]; [materials.NAME] tables as [material]
 REGION = [
-    ("where", STRING, REQUIRED, "elements whose reference centre satisfies this predicate on x, y, z", None),
+    ("where", STRING, REQUIRED, "elements whose reference centre satisfies this predicate on x, y, z (as for "
+     "[[constraints]]; it must give some element its law)", None),
     ("material", STRING, REQUIRED, "the NAME of a [materials.NAME] table (elements in no region: [material])", None),
 ]
 CONSTRAINT = [
     ("edge", STRING, None, "select the nodes of a bounding-box edge", ("x0", "x1", "y0", "y1")),
     ("nodes", INTLIST, None, "select nodes by index", None),
-    ("where", STRING, None, "select nodes by a predicate on x, y, z, e.g. \"x < 1e-9 and y > 0.2\"", None),
+    ("where", STRING, None, "select nodes by a predicate on x, y, z, e.g. \"x < 1e-9 and y > 0.2\" (numbers, "
+     "+ - * / **, comparisons, and/or/not, abs() and sqrt() of one argument; at most 1000 characters)", None),
     ("fix", NAMES, REQUIRED, "coordinate names (r1 .. rz3) or groups (r, rx, ry, rz, all)", None),
     ("value", NUMBER, None, "prescribed value of every named coordinate (default: the initial one)", None),
 ]
@@ -136,6 +141,10 @@ APPLIES = {
     ("loads", "edge"): ("edge", "end_moment"), ("loads", "force"): ("point", "edge"),
     ("loads", "node"): ("point",), ("loads", "at"): ("point",), ("loads", "M"): ("end_moment",),
     ("loads", "axis"): ("end_moment",),
+    **{("material", k): ("svk", "orthotropic", "neo-hooke") for k in ("E", "nu")},
+    ("material", "G"): ("orthotropic",), ("material", "plies"): ("laminate",),
+    **{("material", k): ("mooney-rivlin",) for k in ("c10", "c01", "kappa")},
+    ("material", "k_s"): ("svk", "orthotropic"),
 }
 
 
@@ -340,6 +349,8 @@ def _check_materials(c, case, data):
     if not isinstance(named, dict):
         c.fail("[materials]", "expected tables [materials.NAME]")
     case["materials"] = {k: c.table(v, SECTIONS["material"], f"[materials.{k}]") for k, v in named.items()}
+    for where, t in [("[material]", case["material"])] + [(f"[materials.{k}]", t) for k, t in case["materials"].items()]:
+        c.applies(t, "material", t["law"], where, what="law")
     raw = data.get("regions", [])
     if not isinstance(raw, list):
         c.fail("[[regions]]", "expected an array of tables")
@@ -361,6 +372,27 @@ def _check_materials(c, case, data):
             c.fail(where, str(exc))
         if t is case["material"] and t["rho"] is None:
             t["rho"] = rho  # 0, or a laminate's mean ply density
+    _check_shear_factor(c, case, used)
+
+
+def _check_shear_factor(c, case, used):
+    """Refuse k_s in a material table (or a ply's) that an element without a plane-stress law uses."""
+    from ..elements import get_element
+    name = case["element"]["name"]
+    if get_element(name).uses_k_s():
+        return
+    seen, todo = set(), list(used)
+    while todo:
+        where, t = todo.pop(0)
+        if where in seen:
+            continue
+        seen.add(where)
+        if "k_s" in t["_given"]:
+            c.fail(f"{where} k_s", f"element {name} uses the full 3D law, which has no shear correction factor "
+                   "(only the plane-stress law of P48ps uses k_s); remove it or use element P48ps")
+        for p in t["plies"] or []:
+            if isinstance(p, dict) and p.get("material") in case["materials"]:
+                todo.append((f"[materials.{p['material']}]", case["materials"][p["material"]]))
 
 
 def _check_analysis(c, a, m):
