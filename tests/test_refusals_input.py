@@ -149,7 +149,7 @@ CASES = [
     # absurd but finite values
     ("thickness 1e-300", PLATE, [("thickness = 0.01", "thickness = 1e-300")], "[geometry]: thickness = 1e-300 m"),
     ("thickness 50 m", PLATE, [("thickness = 0.01", "thickness = 50.0")], "thickness = 50 m: too thick"),
-    ("E = 1e308", PLATE, [("E = 1e9", "E = 1e308")], "[material]: E = 1e+308: must be > 0 and at most 1e+15 Pa"),
+    ("E = 1e308", PLATE, [("E = 1e9", "E = 1e308")], "[material]: E = 1e+308: must lie in [1e-06, 1e+15] Pa"),
     ("rho = 1e300", PLATE, [("rho = 1000", "rho = 1e300")], "rho = 1e+300: must be >= 0 and at most 1e+08"),
     ("ply angle 1e300", PLATE, [("nu = 0.3\nrho = 1000", 'law = "laminate"\nplies = [{material = "soft", '
                                  'thickness = 0.01, angle = 1e300}]\n' + SOFT), ("E = 1e9\n", "")],
@@ -208,6 +208,8 @@ API = [
     ("Ply angle 400", lambda: ancf.Ply(ancf.Material(1e9, 0.3), 1e-3, 400.0), ancf.MaterialError,
      "ply angle_deg = 400"),
     ("Material E = 1e308", lambda: ancf.Material(1e308, 0.3), ancf.MaterialError, "E = 1e+308"),
+    ("Material E = 1e-100", lambda: ancf.Material(1e-100, 0.3), ancf.MaterialError, "E = 1e-100: must lie in"),
+    ("MooneyRivlin c10 + c01 = 1e-100", lambda: ancf.MooneyRivlin(1e-100, 0.0, 1e6), ancf.MaterialError, "c10 = 1e-100"),
     ("NeoHookean E = 1e20", lambda: ancf.NeoHookean(1e20, 0.3), ancf.MaterialError, "E = 1e+20"),
     ("Orthotropic G = 1e20", lambda: ancf.Orthotropic((1e9,) * 3, (0.0,) * 3, (1e20, 1e9, 1e9)), ancf.MaterialError,
      "shear moduli"),
@@ -345,4 +347,6 @@ def test_what_the_checks_keep_accepting():
     ancf.rectangle(1, 1, 1, 1, 1e-6)
     ancf.rectangle(1, 1, 1, 1, 10.0)
     ancf.Material(1e15, 0.3, 1e8)
+    ancf.Material(1e-6, 0.3, 7.8e-9)  # any unit system: MPa and t/mm^3 too
+    ancf.MooneyRivlin(0.0, 1e-6, 1e-6)
     ancf.Ply(ancf.Material(1e9, 0.3), 1e-3, -360.0)

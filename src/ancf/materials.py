@@ -14,17 +14,18 @@ from .errors import MaterialError
 
 #: kernel law codes: S = D E, compressible Neo-Hooke, compressible Mooney-Rivlin
 LINEAR, NEO_HOOKE, MOONEY_RIVLIN = 0, 1, 2
-#: largest modulus [Pa] (diamond: 1.2e12) and density [kg/m^3] (osmium: 2.3e4) a law accepts
-MAX_MODULUS, MAX_DENSITY = 1e15, 1e8
+#: the moduli a law accepts [Pa] (diamond: 1.2e12; the lower end leaves room for any unit of
+#: stress, a smaller modulus stalls the solvers) and the largest density [kg/m^3] (osmium: 2.3e4)
+MIN_MODULUS, MAX_MODULUS, MAX_DENSITY = 1e-6, 1e15, 1e8
 #: largest ply angle magnitude [deg]
 MAX_ANGLE_DEG = 360.0
 
 
 def _modulus(name, value, why="a modulus in Pa", strict=True):
-    """A modulus in (0, MAX_MODULUS] Pa ([0, MAX_MODULUS] when not ``strict``), or MaterialError."""
-    lo = "> 0" if strict else ">= 0"
-    return _check(name, value, lambda v: (v > 0 if strict else v >= 0) and v <= MAX_MODULUS,
-                  f"must be {lo} and at most {MAX_MODULUS:g} Pa ({why})")
+    """A modulus in [MIN_MODULUS, MAX_MODULUS] Pa (or 0 when not ``strict``), or MaterialError."""
+    rng = f"in [{MIN_MODULUS:g}, {MAX_MODULUS:g}] Pa" + ("" if strict else " or 0")
+    return _check(name, value, lambda v: MIN_MODULUS <= v <= MAX_MODULUS or (not strict and v == 0),
+                  f"must lie {rng} ({why})")
 
 
 def _density(value):
@@ -151,11 +152,11 @@ class Orthotropic(Law):
     isotropic = False
 
     def __init__(self, E, nu, G, rho=0.0, k_s=None):
-        self.E = _triple("E", E, lambda v: 0 < v <= MAX_MODULUS,
-                         f"Young's moduli (E1, E2, E3) must be > 0 and at most {MAX_MODULUS:g} Pa")
+        self.E = _triple("E", E, lambda v: MIN_MODULUS <= v <= MAX_MODULUS,
+                         f"Young's moduli (E1, E2, E3) must lie in [{MIN_MODULUS:g}, {MAX_MODULUS:g}] Pa")
         self.nu = _triple("nu", nu, lambda v: True, "Poisson's ratios (nu12, nu13, nu23)")
-        self.G = _triple("G", G, lambda v: 0 < v <= MAX_MODULUS,
-                         f"shear moduli (G12, G13, G23) must be > 0 and at most {MAX_MODULUS:g} Pa")
+        self.G = _triple("G", G, lambda v: MIN_MODULUS <= v <= MAX_MODULUS,
+                         f"shear moduli (G12, G13, G23) must lie in [{MIN_MODULUS:g}, {MAX_MODULUS:g}] Pa")
         self.rho = _density(rho)
         self.k_s, self.k_s_given = _shear_factor(k_s)
         (E1, E2, E3), (n12, n13, n23) = self.E, self.nu
@@ -306,8 +307,9 @@ class MooneyRivlin(Law):
         _not_taken("MooneyRivlin", k_s)
         self.c10 = _modulus("c10", c10, strict=False)
         self.c01 = _modulus("c01", c01, strict=False)
-        if self.c10 + self.c01 <= 0:
-            raise MaterialError(f"c10 + c01 = {self.c10 + self.c01!r}: must be > 0 (shear modulus mu = 2 (c10 + c01))")
+        if self.c10 + self.c01 < MIN_MODULUS:
+            raise MaterialError(f"c10 + c01 = {self.c10 + self.c01!r}: must be >= {MIN_MODULUS:g} Pa (shear modulus "
+                                "mu = 2 (c10 + c01))")
         self.kappa = _modulus("kappa", kappa, "bulk modulus")
         self.rho = _density(rho)
 

@@ -44,7 +44,7 @@ SECTIONS = {
         ("law", STRING, "svk", "material law (svk: isotropic St. Venant-Kirchhoff)", ("svk", "orthotropic",
                                                                                    "neo-hooke", "mooney-rivlin",
                                                                                    "laminate")),
-        ("E", NUMBER_OR_3, None, "Young's modulus [Pa], in (0, 1e15] (svk, neo-hooke); orthotropic: (E1, E2, E3)",
+        ("E", NUMBER_OR_3, None, "Young's modulus [Pa], in [1e-6, 1e15] (svk, neo-hooke); orthotropic: (E1, E2, E3)",
          None),
         ("nu", NUMBER_OR_3, None, "Poisson's ratio, in (-1, 0.5) (svk, neo-hooke); orthotropic: (nu12, nu13, nu23)",
          None),
