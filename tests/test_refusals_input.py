@@ -89,6 +89,7 @@ CASES = [
     ("where nested 500 deep", PLATE, [('edge = "x0"', 'where = "' + "-" * 500 + 'x < 1"')], "nested too deeply"),
     ("where function as a value", PLATE, [('edge = "x0"', 'where = "abs < 1"')], "call it as abs(...)"),
     ("where minus a comparison", PLATE, [('edge = "x0"', 'where = "-(x < 1)"')], "cannot evaluate it"),
+    ("where without a comparison", PLATE, [('edge = "x0"', 'where = "x - 1"')], "is a number, not a condition"),
     ("region where abs()", PLATE, [("[analysis]", SOFT + '[[regions]]\nwhere = "abs() < 1"\nmaterial = "soft"\n'
                                                       "[analysis]")], "[[regions]] #1 where = 'abs() < 1'"),
     # drivers

@@ -53,7 +53,8 @@ def compile_predicate(text):
     """A function (x, y, z) -> bool array from an expression of x, y, z, numbers, comparisons,
     and/or/not, + - * / **, abs() and sqrt() (one argument each). Numbers are floats; the
     coordinates are evaluated on copies. Raises InputError for anything else, and for an
-    expression that fails on the coordinates (checked once here on x = y = z = 0)."""
+    expression that fails on the coordinates or gives numbers instead of true/false (checked
+    once here on x = y = z = 0)."""
     tree = parse_expression(text)
     called = {id(n.func) for n in ast.walk(tree) if isinstance(n, ast.Call)}
     for node in ast.walk(tree):
@@ -118,5 +119,6 @@ def compile_predicate(text):
         except (TypeError, ValueError, ArithmeticError) as exc:
             raise InputError(f"cannot evaluate it ({exc})") from None
 
-    predicate(np.zeros(1), np.zeros(1), np.zeros(1))
+    if np.asarray(predicate(np.zeros(1), np.zeros(1), np.zeros(1))).dtype != bool:
+        raise InputError("is a number, not a condition; compare it (e.g. x < 0.5)")
     return predicate
