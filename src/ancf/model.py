@@ -301,10 +301,11 @@ class Model:
             self._M = self.dofmap.block_matrix(self.mass_set.mass())
         return self._M
 
-    def strains_and_stresses(self, e=None):
-        """Green strain E and 2nd Piola-Kirchhoff stress S at the quadrature points. (e, q, 6)"""
+    def strains_and_stresses(self, e=None, linear=False):
+        """Green strain E and 2nd Piola-Kirchhoff stress S at the quadrature points (``linear``:
+        the linearised E_lin = dE/de|_e0 . (e - e0) and S = D_0 E_lin of a linear analysis). (e, q, 6)"""
         e = self._check_e(e)
-        return self.element_set.stresses(self.dofmap.gather(e))
+        return self.element_set.stresses(self.dofmap.gather(e), linear=linear)
 
     # -- solvers -------------------------------------------------------------------
     def system(self, assembly="serial", linear_solver=None, threads=None, free=None, petsc=None):

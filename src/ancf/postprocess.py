@@ -113,12 +113,18 @@ def von_mises(S):
                    + 3.0 * (syz ** 2 + sxz ** 2 + sxy ** 2))
 
 
-def evaluate(model, e, element, xi, eta, zeta=0.0):
-    """Position, displacement, Green strain and 2nd Piola-Kirchhoff stress at parametric points
+def evaluate(model, e, element, xi, eta, zeta=0.0, linear=None):
+    """Position, displacement, strain and 2nd Piola-Kirchhoff stress at parametric points
     (xi, eta, zeta) of one element (strain and stress in the local plate frame, Voigt).
 
+    ``e``: a configuration (n_dof,) or a result with ``e`` (a StaticResult); ``linear``: the
+    linearised strain E_lin = dE/de|_e0 . (e - e0) and S = D_0 E_lin of a linear analysis
+    instead of the Green strain (default: the result's ``linear``, else False).
     Returns a dict of arrays of shape (n, 3), (n, 3), (n, 6), (n, 6), (n,) for von Mises.
     """
+    if linear is None:
+        linear = bool(getattr(e, "linear", False))
+    e = getattr(e, "e", e)
     xi, eta, zeta = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, dtype=float)) for a in (xi, eta, zeta)))
     element = int(element)
     if not 0 <= element < model.mesh.n_elements:
@@ -131,7 +137,7 @@ def evaluate(model, e, element, xi, eta, zeta=0.0):
     e0_el = model.e0[dofs].reshape(1, 16, 3)
     r = np.einsum("eqk,ekc->qc", t.S, e_el)
     r0 = np.einsum("eqk,ekc->qc", t.S, e0_el)
-    E, S = s.stresses(e_el)
+    E, S = s.stresses(e_el, linear=linear)
     return {"position": r, "displacement": r - r0, "strain": E[0], "stress": S[0], "von_mises": von_mises(S[0])}
 
 

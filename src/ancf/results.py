@@ -5,11 +5,14 @@ import numpy as np
 class StaticResult:
     """Static state: coordinates ``e`` (n_dof,), the load factors reached, the Newton history
     (one entry per attempted step: load factor, residuals, converged), ``converged`` (False
-    only when ``raise_on_failure=False`` let a failed solve return its last converged state)
-    and the solver's ``counters`` (steps, cut-backs, iterations, factorisations, ...)."""
+    only when ``raise_on_failure=False`` let a failed solve return its last converged state),
+    the solver's ``counters`` (steps, cut-backs, iterations, factorisations, ...) and
+    ``linear``: True for a linear analysis (K_0 u = F), whose strains and stresses are the
+    linearised ones (:meth:`strains_and_stresses`, :meth:`to_vtk`, ``ancf.postprocess.evaluate``)."""
 
-    def __init__(self, model, e, history, load_factors, converged, seconds, counters=None):
+    def __init__(self, model, e, history, load_factors, converged, seconds, counters=None, linear=False):
         self.model = model
+        self.linear = bool(linear)
         self.e = e
         self.history = history
         self.load_factors = load_factors
@@ -37,6 +40,21 @@ class StaticResult:
     def displacements(self):
         """r - r0 of every node. Shape: (n_nodes, 3) [m]"""
         return (self.e - self.model.e0).reshape(-1, 12)[:, :3]
+
+    def strains_and_stresses(self):
+        """Strain E and 2nd Piola-Kirchhoff stress S at the quadrature points, local frame: the
+        Green strain and S(E), or for a linear result E_lin = dE/de|_e0 . (e - e0) and
+        S = D_0 E_lin. Shape: (e, q, 6) each [-], [Pa]"""
+        model = getattr(self.model, "plate", self.model)  # the plate of a mechanism
+        return model.strains_and_stresses(self.e[:model.n_dof], linear=self.linear)
+
+    def to_vtk(self, path, refine=4):
+        """The state as one ParaView .vtu file (:func:`ancf.io.vtk.write_vtu`; linearised strains
+        and stresses for a linear result)."""
+        from .io.vtk import write_vtu
+        model = getattr(self.model, "plate", self.model)
+        write_vtu(model, path, self.e[:model.n_dof], refine=refine, linear=self.linear)
+        return path
 
     def __repr__(self):
         u = np.abs(self.displacements()).max()

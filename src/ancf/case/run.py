@@ -152,7 +152,7 @@ def _static(case, model, points, stage, progress, backend=None, petsc=None):
     if o["vtk"]:
         if len(states) > 1:
             write_series(model, os.path.join(stage, "vtk"), "static", [s[0] for s in states], [s[1] for s in states])
-        write_vtu(model, os.path.join(stage, "result.vtu"), result.e)
+        write_vtu(model, os.path.join(stage, "result.vtu"), result.e, linear=result.linear)
     if model.multibody:  # bodies, joint reactions (and their VTK)
         from ..multibody.case import multibody_summary
         out["multibody"] = multibody_summary(result, stage if o["vtk"] else None)

@@ -9,6 +9,8 @@ PETSc ranks, VTK output, post-processing) goes through these methods:
 
 - ``response(e_el, tangent)``: F_e (e, 16, 3) [N], K_t (e, 48, 48) [N/m] or None, W (e,) [J]
 - ``stresses(e_el)``: Green strain E and 2nd Piola-Kirchhoff stress S (e, q, 6) [Pa], local frame
+  (``linear=True``: the linearised ones of ``linear_stresses``)
+- ``linear_stresses(e_el)``: E_lin = dE/de|_e0 . (e - e0) and S = D_0 E_lin (linear analyses)
 - ``strain_increment(e_el, phi)``: dE/de . phi, with the condensed parameters' change
 - ``algorithmic_forces(ea_el, eb_el)``: discrete gradient of the strain energy (e, 16, 3) [N]
 - ``viscous_forces(e_el, v_el)``: Kelvin-Voigt forces with the reference stiffness (e, 16, 3)
@@ -258,9 +260,12 @@ class ElementSet:
         E, _ = self.variant.strain.strain(self.tables, self.data, e_el)
         return self._condense(E)[0]
 
-    def stresses(self, e_el):
+    def stresses(self, e_el, linear=False):
         """Green strain E (enhanced where the variant has enhanced modes) and the second
-        Piola-Kirchhoff stress S at this set's points, local frame. Shape: (e, q, 6) each [-], [Pa]."""
+        Piola-Kirchhoff stress S at this set's points, local frame. Shape: (e, q, 6) each [-], [Pa].
+        ``linear=True``: the linearised strain and stress of :meth:`linear_stresses` instead."""
+        if linear:
+            return self.linear_stresses(e_el)
         alpha = self.parent.enhanced_parameters(e_el) if (self.parent is not None and self.n_enhanced) else None
         if self.kernel == "compiled":
             from ..kernels import staged
@@ -274,20 +279,52 @@ class ElementSet:
     def strain_increment(self, e_el, phi_el):
         """Linearised strain dE/de . phi (e, q, 6) at e_el for a direction phi_el (e, 16, 3), or
         (m, e, q, 6) for directions (m, e, 16, 3); with enhanced modes it includes the change of
-        the condensed parameters, d alpha = -K_aa^-1 K_ae phi."""
+        the condensed parameters, Gamma d alpha (:meth:`enhanced_increment`)."""
         phi_el = np.asarray(phi_el, dtype=float)
         many = phi_el.ndim == 4
         phis = phi_el if many else phi_el[None]
         out = self.variant.strain.increment(self.tables, self.data, e_el, phis)
         if self.n_enhanced:
-            E, _ = self.variant.strain.strain(self.tables, self.data, e_el)
-            _, _, _, _, C, Kaa = self._condense(E)
-            G, dV = self.Gamma, self.tables.dV
-            Cd = out @ C if np.ndim(C) == 2 else np.einsum("eqIJ,peqJ->peqI", C, out)
-            Kae_phi = np.einsum("qIa,peqI,eq->pea", G, Cd, dV)
-            dalpha = -np.linalg.solve(Kaa[None], Kae_phi[..., None])[..., 0]
-            out = out + np.einsum("qIa,pea->peqI", G, dalpha)
+            dalpha = (self.parent.enhanced_increment(e_el, phis) if self.parent is not None
+                      else self._enhanced_increment(e_el, out))
+            out = out + np.einsum("qIa,pea->peqI", self.Gamma, dalpha)
         return out if many else out[0]
+
+    def enhanced_increment(self, e_el, phi_el):
+        """The change of the condensed enhanced parameters d alpha = -K_aa^-1 K_ae phi at e_el
+        for a direction phi_el (e, 16, 3) -> (e, n_a), or directions (m, e, 16, 3) -> (m, e, n_a);
+        for output points those of the parent set (whose quadrature condenses them)."""
+        if self.parent is not None:
+            return self.parent.enhanced_increment(e_el, phi_el)
+        phi_el = np.asarray(phi_el, dtype=float)
+        many = phi_el.ndim == 4
+        phis = phi_el if many else phi_el[None]
+        if self.n_enhanced:
+            dalpha = self._enhanced_increment(e_el, self.variant.strain.increment(self.tables, self.data, e_el, phis))
+        else:
+            dalpha = np.zeros((len(phis), len(e_el), 0))
+        return dalpha if many else dalpha[0]
+
+    def _enhanced_increment(self, e_el, dE_phi):
+        """d alpha (m, e, n_a) of the compatible strain increments dE_phi (m, e, q, 6) at e_el."""
+        E, _ = self.variant.strain.strain(self.tables, self.data, e_el)
+        _, _, _, _, C, Kaa = self._condense(E)
+        G, dV = self.Gamma, self.tables.dV
+        Cd = dE_phi @ C if np.ndim(C) == 2 else np.einsum("eqIJ,peqJ->peqI", C, dE_phi)
+        Kae_phi = np.einsum("qIa,peqI,eq->pea", G, Cd, dV)
+        return -np.linalg.solve(Kaa[None], Kae_phi[..., None])[..., 0]
+
+    def linear_stresses(self, e_el):
+        """The strains and stresses of a linear analysis (K_0 u = F): the linearised strain
+        E_lin = dE/de|_e0 . (e - e0), with the linearised change of the condensed enhanced
+        parameters, and S = D_0 E_lin with D_0 the reference stiffness of each point
+        (:meth:`PointLaws.reference_stiffness`), local frame. Both are linear in e - e0.
+        Shape: (e, q, 6) each [-], [Pa]."""
+        e0_el = self.tables.e0_el
+        E = self.strain_increment(e0_el, np.asarray(e_el, dtype=float) - e0_el)
+        D = self.laws.single
+        S = E @ D if D is not None else np.einsum("eqIJ,eqJ->eqI", self.laws.reference_stiffness(), E)
+        return E, S
 
     def algorithmic_forces(self, ea_el, eb_el):
         """Discrete gradient of the strain energy between two states, per element (e, 16, 3):

@@ -3,7 +3,9 @@ plate: the plate's bottom and top) evaluated with the shape functions (``refine`
 quads per element), with displacement, Green strain, second Piola-Kirchhoff stress (local plate
 frame, Voigt order xx yy zz yz xz xy), the von Mises stress, and per ply the stress in the ply
 frame (axis 1 along the ply's fibre angle, 3 the normal), the ply number and which face
-(0 bottom, 1 top) as point data."""
+(0 bottom, 1 top) as point data. For a linear result (``linear=True``) strain and stress are
+the linearised ones, E_lin = dE/de|_e0 . (e - e0) and S = D_0 E_lin
+(:meth:`ancf.elements.ElementSet.linear_stresses`); the field names stay."""
 import os
 
 import numpy as np
@@ -47,8 +49,9 @@ class SurfaceGrid:
                     base += len(els) * n1 * n1
         self.quads = np.vstack(quads)
 
-    def fields(self, e):
-        """Points (n, 3) and point data for configuration e."""
+    def fields(self, e, linear=False):
+        """Points (n, 3) and point data for configuration e (``linear``: linearised strain and
+        stress, for a linear analysis)."""
         from ..postprocess import von_mises
         model = self.model
         e_el = model.dofmap.gather(e)
@@ -59,7 +62,7 @@ class SurfaceGrid:
             x, x0 = e_el[els], e0_el[els]
             r = np.einsum("eqk,ekc->eqc", t.S, x).reshape(-1, 3)
             r0 = np.einsum("eqk,ekc->eqc", t.S, x0).reshape(-1, 3)
-            E, S = s.stresses(x)
+            E, S = s.stresses(x, linear=linear)
             out["pts"].append(r)
             out["disp"].append(r - r0)
             out["strain"].append(E.reshape(-1, 6))
@@ -74,25 +77,27 @@ class SurfaceGrid:
                                        "ply": np.concatenate(out["ply"]), "face": np.concatenate(out["face"])}
 
 
-def write_vtu(model, path, e, refine=4, grid=None, point_data=None):
-    """One .vtu file of configuration e (atomically)."""
+def write_vtu(model, path, e, refine=4, grid=None, point_data=None, linear=False):
+    """One .vtu file of configuration e (atomically); ``linear``: the linearised strain and
+    stress of a linear analysis."""
     import meshio
     grid = grid or SurfaceGrid(model, refine)
-    pts, data = grid.fields(e)
+    pts, data = grid.fields(e, linear)
     data.update(point_data or {})
     mesh = meshio.Mesh(pts, [("quad", grid.quads)], point_data=data)
     with atomic_path(path) as tmp:
         meshio.write(tmp, mesh, file_format="vtu")
 
 
-def write_series(model, folder, name, times, es, refine=4):
-    """One .vtu per time (or step, or mode) and a .pvd collection; returns the .pvd path."""
+def write_series(model, folder, name, times, es, refine=4, linear=False):
+    """One .vtu per time (or step, or mode) and a .pvd collection; returns the .pvd path
+    (``linear``: linearised strains and stresses)."""
     os.makedirs(folder, exist_ok=True)
     grid = SurfaceGrid(model, refine)
     entries = []
     for k, (t, e) in enumerate(zip(times, es)):
         fname = f"{name}_{k:05d}.vtu"
-        write_vtu(model, os.path.join(folder, fname), e, grid=grid)
+        write_vtu(model, os.path.join(folder, fname), e, grid=grid, linear=linear)
         entries.append(f'    <DataSet timestep="{t:.9g}" group="" part="0" file="{fname}"/>')
     pvd = os.path.join(folder, f"{name}.pvd")
     write_text(pvd, '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'

@@ -67,9 +67,10 @@ def write_joints_vtu(mech, path, q, lam, t=0.0):
         meshio.write(tmp, mesh, file_format="vtu")
 
 
-def write_mechanism_series(mech, folder, name, times, qs, lams, refine=4):
+def write_mechanism_series(mech, folder, name, times, qs, lams, refine=4, linear=False):
     """Plate, bodies and joints at every time: ``folder/name.pvd`` (parts 0, 1, 2) and three
-    .vtu files per time; returns the .pvd path."""
+    .vtu files per time; returns the .pvd path (``linear``: the plate's linearised strains and
+    stresses)."""
     from .vtk import SurfaceGrid, write_vtu
     os.makedirs(folder, exist_ok=True)
     grid = SurfaceGrid(mech.plate, refine)
@@ -77,7 +78,7 @@ def write_mechanism_series(mech, folder, name, times, qs, lams, refine=4):
     entries = []
     for k, (t, q, lam) in enumerate(zip(times, qs, lams)):
         files = (f"{name}_plate_{k:05d}.vtu", f"{name}_bodies_{k:05d}.vtu", f"{name}_joints_{k:05d}.vtu")
-        write_vtu(mech.plate, os.path.join(folder, files[0]), q[:n_p], grid=grid)
+        write_vtu(mech.plate, os.path.join(folder, files[0]), q[:n_p], grid=grid, linear=linear)
         write_bodies_vtu(mech, os.path.join(folder, files[1]), q)
         write_joints_vtu(mech, os.path.join(folder, files[2]), q, lam, t)
         for part, f in enumerate(files):

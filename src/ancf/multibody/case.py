@@ -253,7 +253,8 @@ def multibody_summary(result, stage=None, every=1):
         out["velocity_residual"] = float(np.max(result.velocity_residual))
     if stage is not None and result.e.ndim == 1:
         from ..io.vtk_bodies import write_mechanism_series
-        write_mechanism_series(mech, os.path.join(stage, "vtk"), "mechanism", [t], [q], [lam])
+        write_mechanism_series(mech, os.path.join(stage, "vtk"), "mechanism", [t], [q], [lam],
+                               linear=getattr(result, "linear", False))
     return out
 
 

@@ -139,8 +139,10 @@ def solve_static(mech, steps=1, linear=False, time=0.0, rtol=1e-8, dtol=1e-12, m
         finally:
             report.close()
     n = mech.n_dof
-    return MechanismStaticResult(mech, x[:n].copy(), scale * x[n:], history, lams, converged,
-                                 _time.perf_counter() - t0, counters.copy(), time, system.negative_pivots)
+    result = MechanismStaticResult(mech, x[:n].copy(), scale * x[n:], history, lams, converged,
+                                   _time.perf_counter() - t0, counters.copy(), time, system.negative_pivots)
+    result.linear = bool(linear)
+    return result
 
 
 def _check_movable(mech, system, x, scale):

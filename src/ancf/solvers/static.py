@@ -111,7 +111,7 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
             e = model.e0 + system.solve_linear()
             _check_finite(e, "linear solve")
             counters.steps += 1
-            return StaticResult(model, e, [], [1.0], True, time.perf_counter() - t0, counters.copy())
+            return StaticResult(model, e, [], [1.0], True, time.perf_counter() - t0, counters.copy(), linear=True)
         solver = Newton(newton, tol=rtol, max_iter=max_iter, dtol=dtol, diverge=1e3, counters=counters,
                         line_search=line_search)
         target = float(target_iterations or TARGET_ITERATIONS[newton])
