@@ -1,15 +1,26 @@
 """Numbers that are never silently wrong: linear analyses report linearised strains and stresses
-(beam theory, proportional to the load, through every output)."""
+(beam theory, proportional to the load, through every output), no NaN or inf reaches a
+factorisation, a result that is not finite fails in one line, and absurd step counts or singular
+matrices get one clear line instead of a misleading or raw library message."""
+import contextlib
+import json
+import os
+import signal
+import subprocess
+import sys
 
 import meshio
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 import ancf
 from ancf import kernels
 from ancf import postprocess as pp
 from ancf.cli.main import main
+from ancf.elements.bound import ElementSet
 from ancf.io.vtk import write_vtu
+from ancf.solvers.linear import available_solvers, factorize
 
 # -- linear analyses: stresses of the linearised strain ------------------------------------------
 L, B, H, E = 1.0, 0.1, 0.01, 2.1e11
@@ -174,3 +185,232 @@ def test_case_file_linear_analysis_writes_beam_theory_stresses(tmp_path, capsys)
     case.write_text(CANTILEVER.replace("FORCE", repr(P / 2)))
     assert main(["run", str(case), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     check_vtu_beam(tmp_path / "out" / "result.vtu", P)
+
+
+# -- the battery: non-finite values, absurd step counts, singular matrices -----------------------
+BASE = """
+[geometry]
+type = "rectangle"
+lx = 1.0
+ly = 0.5
+nx = 2
+ny = 1
+thickness = 0.01
+[material]
+E = 1e9
+nu = 0.3
+rho = 1000
+[[constraints]]
+edge = "x0"
+fix = "all"
+[[loads]]
+type = "point"
+node = 2
+force = [0, 0, -1]
+[analysis]
+type = "static"
+"""
+
+LINEAR = ('type = "static"', 'type = "static"\nlinear = true')
+
+
+def edit(text, *pairs):
+    for a, b in pairs:
+        assert a in text
+        text = text.replace(a, b, 1)
+    return text
+
+
+def nan_tangent(monkeypatch):
+    """Element tangents with NaN entries (the forces stay finite): what a NaN material or ply
+    angle gives the factorisation."""
+    response = ElementSet.response
+
+    def patched(self, e_el, tangent=True):
+        f, K, W = response(self, e_el, tangent)
+        if K is not None:
+            K = K.copy()
+            K[:, 0, 0] = np.nan
+        return f, K, W
+    monkeypatch.setattr(ElementSet, "response", patched)
+
+
+def nan_everything(monkeypatch):
+    """Element forces and tangents NaN at every state (a NaN stiffness D)."""
+    response = ElementSet.response
+
+    def patched(self, e_el, tangent=True):
+        f, K, W = response(self, e_el, tangent)
+        return f * np.nan, (None if K is None else K * np.nan), W
+    monkeypatch.setattr(ElementSet, "response", patched)
+
+
+def nan_mass(monkeypatch):
+    """A mass matrix with NaN entries (on the assembled pattern)."""
+    mass = ancf.Model.mass_matrix
+
+    def patched(self):
+        M = mass(self)
+        return sp.csr_matrix((M.data * np.nan, M.indices, M.indptr), shape=M.shape)
+    monkeypatch.setattr(ancf.Model, "mass_matrix", patched)
+
+
+def zero_enhanced_modes(monkeypatch):
+    """Enhanced modes Gamma = 0: an exactly singular K_aa (LAPACK's raw "Singular matrix")."""
+    init = ElementSet.__init__
+
+    def patched(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        self.Gamma = np.zeros_like(self.Gamma)
+    monkeypatch.setattr(ElementSet, "__init__", patched)
+
+
+#: case files: (text, patch or None, fragment of the one-line message)
+CASES = {
+    "NaN tangent, linear": (edit(BASE, LINEAR), nan_tangent, "stiffness matrix has non-finite entries"),
+    "NaN tangent, Newton": (BASE, nan_tangent, "stiffness matrix has non-finite entries"),
+    "NaN tangent, 4 load steps": (edit(BASE, ('type = "static"', 'type = "static"\nsteps = 4')), nan_tangent,
+                                  "stiffness matrix has non-finite entries"),
+    "NaN tangent, modal": (edit(BASE, ('type = "static"', 'type = "modal"\nmodes = 2'),
+                                ('[[loads]]\ntype = "point"\nnode = 2\nforce = [0, 0, -1]\n', "")),
+                           nan_tangent, "stiffness matrix has non-finite entries"),
+    "NaN tangent, buckling": (edit(BASE, ('type = "static"', 'type = "buckling"\nmodes = 2')), nan_tangent,
+                              "non-finite entries"),
+    "NaN tangent, path": (edit(BASE, ('type = "static"', 'type = "path"\ncontrol = "load"\nsteps = 2')),
+                          nan_tangent, "non-finite entries"),
+    "NaN tangent, dynamic": (edit(BASE, ('type = "static"', 'type = "dynamic"\nt_end = 0.002\ndt = 1e-3')),
+                             nan_tangent, "non-finite entries"),
+    "reduced quadrature (hourglass modes), linear": (
+        edit(BASE, LINEAR, ("[material]", "[element]\norder = [1, 1, 1]\n[material]")), None,
+        "stiffness matrix is singular"),
+    "reduced quadrature (hourglass modes), Newton": (
+        edit(BASE, ("[material]", "[element]\norder = [1, 1, 1]\n[material]")), None,
+        "tangent stiffness matrix is singular"),
+    "singular K_aa of P48ans-eas": (edit(BASE, ("[material]", '[element]\nname = "P48ans-eas"\n[material]')),
+                                    zero_enhanced_modes, "the enhanced-strain matrix K_aa of an element is singular"),
+    "unconstrained": (edit(BASE, ('[[constraints]]\nedge = "x0"\nfix = "all"\n', "")), None, "free rigid-body"),
+}
+
+
+class Hung(BaseException):
+    """A run that went on past its deadline (the former endless loop of tiny load steps)."""
+
+
+@contextlib.contextmanager
+def deadline(seconds):
+    def expire(signum, frame):
+        raise Hung(f"still running after {seconds} s")
+    old = signal.signal(signal.SIGALRM, expire)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_bad_case_fails_in_one_line_and_keeps_the_output(name, tmp_path, capsys, monkeypatch):
+    text, patch, fragment = CASES[name]
+    if patch is not None:
+        patch(monkeypatch)
+    case = tmp_path / "bad.toml"
+    case.write_text(text)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "result.json").write_text('{"earlier": true}')
+    with deadline(120):
+        assert main(["run", str(case), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "error:" in err and fragment in err, err
+    assert "Singular matrix" not in err and "use more load steps" not in err, err
+    assert sorted(os.listdir(out)) == ["result.json"]
+    assert json.loads((out / "result.json").read_text()) == {"earlier": True}
+    assert sorted(os.listdir(tmp_path)) == ["bad.toml", "out"]  # no staging folder left
+
+
+def plate(element="P48", order=(4, 4, 2)):
+    mesh = ancf.rectangle(1.0, 0.5, 2, 1, 0.01)
+    model = ancf.Model(mesh, ancf.Material(1e9, 0.3, rho=1000.0), element=element, order=order)
+    model.fix(mesh.edge("x0"), "all")
+    model.add_point_force(2, (0.0, 0.0, -1.0))
+    return model
+
+
+def nan_matrix():
+    A = sp.identity(4, format="csr") * 2.0
+    A.data[1] = np.nan
+    return A
+
+
+#: API calls: (call, patch or None, the documented exception, fragment of its message)
+API = {
+    **{f"factorize a NaN matrix ({s})": (lambda s=s: factorize(nan_matrix(), s), None, ancf.SolverError,
+                                         "has non-finite entries") for s in available_solvers()},
+    **{f"solve with a NaN right-hand side ({s})": (
+        lambda s=s: factorize(sp.identity(4, format="csr") * 2.0, s).solve(np.array([1.0, np.nan, 0, 0])), None,
+        ancf.SolverError, "right-hand side has non-finite entries") for s in available_solvers()},
+    **{f"NaN tangent, linear ({s})": (lambda s=s: plate().solve_static(linear=True, linear_solver=s),
+                                      nan_tangent, ancf.SolverError, "stiffness matrix has non-finite entries")
+       for s in available_solvers()},
+    **{f"NaN tangent, Newton ({s})": (lambda s=s: plate().solve_static(linear_solver=s), nan_tangent,
+                                      ancf.SolverError, "stiffness matrix has non-finite entries")
+       for s in available_solvers()},
+    "NaN tangent, dense modes": (lambda: plate().solve_modes(2), nan_tangent, ancf.SolverError,
+                                 "the stiffness matrix has non-finite entries"),
+    "NaN tangent, block Lanczos": (lambda: ancf.Model(ancf.rectangle(1, 1, 8, 8, 0.01), ancf.Material(
+        1e9, 0.3, rho=1000.0)).solve_modes(2), nan_tangent, ancf.SolverError, "non-finite entries"),
+    "NaN mass matrix, modes": (lambda: plate().solve_modes(2), nan_mass, ancf.SolverError,
+                               "the mass matrix has non-finite entries (NaN or inf): check the densities"),
+    "NaN tangent, implicit dynamics": (lambda: plate().integrate(2e-3, 1e-3), nan_tangent, ancf.SolverError,
+                                       "non-finite entries"),
+    "NaN tangent, path": (lambda: plate().solve_path("load", steps=2), nan_tangent, ancf.SolverError,
+                          "non-finite entries"),
+    "NaN tangent, buckling": (lambda: plate().solve_buckling(2), nan_tangent, ancf.SolverError,
+                              "non-finite entries"),
+    **{f"hourglass modes, linear ({s})": (lambda s=s: plate(order=(1, 1, 1)).solve_static(linear=True,
+                                                                                       linear_solver=s),
+                                          None, ancf.SolverError, "the stiffness matrix is singular")
+       for s in available_solvers()},
+    **{f"hourglass modes, Newton ({s})": (lambda s=s: plate(order=(1, 1, 1)).solve_static(linear_solver=s),
+                                          None, ancf.SolverError, "Newton could not start")
+       for s in available_solvers()},
+    "singular K_aa": (lambda: plate("P48ans-eas").solve_static(), zero_enhanced_modes, ancf.SolverError,
+                      "K_aa of an element is singular"),
+}
+
+
+@pytest.mark.parametrize("name", API)
+def test_bad_api_call_raises_the_documented_error(name, monkeypatch, tmp_path):
+    call, patch, error, fragment = API[name]
+    monkeypatch.chdir(tmp_path)
+    if patch is not None:
+        patch(monkeypatch)
+    with pytest.raises(error) as info, deadline(120):
+        call()
+    message = str(info.value)
+    assert fragment in message and "\n" not in message, message
+    assert "Singular matrix" not in message, message
+    assert not os.listdir(tmp_path)  # nothing written
+
+
+def test_a_nan_matrix_never_reaches_pardiso_in_a_fresh_process(tmp_path):
+    """The crash of the issue (exit 139 inside PARDISO on a NaN matrix, in about 60 % of runs;
+    3 of 5 here for NaN forces and tangents on 8 x 4 elements, as a ply angle of 1e300 gave):
+    five fresh processes end with the one-line error and exit 2."""
+    if "pardiso" not in available_solvers():
+        pytest.skip("needs pypardiso")
+    case = tmp_path / "nan.toml"
+    case.write_text(edit(BASE, ("nx = 2", "nx = 8"), ("ny = 1", "ny = 4"), ("node = 2", "node = 8")))
+    script = ("import sys, numpy as np; from ancf.elements.bound import ElementSet; r = ElementSet.response\n"
+              "def nan(self, e, t=True):\n    f, K, W = r(self, e, t)\n"
+              "    return f * np.nan, (None if K is None else K * np.nan), W\n"
+              "ElementSet.response = nan\nfrom ancf.cli.main import main\nsys.exit(main(sys.argv[1:]))\n")
+    env = {**os.environ, "PYTHONPATH": os.path.dirname(os.path.dirname(ancf.__file__))}  # the ancf under test
+    for i in range(5):
+        out = tmp_path / f"out{i}"
+        run = subprocess.run([sys.executable, "-c", script, "run", str(case), "--out", str(out), "--quiet"],
+                             capture_output=True, text=True, env=env, timeout=300)
+        assert run.returncode == 2, run.stderr
+        assert run.stderr.count("\n") == 1 and "stiffness matrix has non-finite entries" in run.stderr, run.stderr
+        assert not out.exists()

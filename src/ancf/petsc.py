@@ -25,6 +25,7 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
 from .assembly import DofMap, element_blocks, node_pairs
 from .constraints import Reduction
 from .errors import InputError, SolverError
+from .solvers.checks import check_matrix, check_vector
 from .solvers.system import Counters, System, Terms, prescribed_values
 
 
@@ -149,6 +150,7 @@ class DistributedSystem(System):
             dofs = model.dofmap.dofs[idx]
             f, K, _ = s.response(e[dofs].reshape(-1, 16, 3), tangent)
             if tangent:
+                check_matrix(K, "the tangent stiffness matrix")  # no NaN reaches MUMPS or GAMG
                 if scale != 1.0:
                     K *= scale
                 self.add_block(A, i, idx, K)
@@ -232,7 +234,7 @@ class DistributedSystem(System):
 
     def _ksp_solve(self, ksp, rhs_free):
         lo, hi = self.b.getOwnershipRange()
-        self.b.setArray(np.asarray(rhs_free)[lo:hi])
+        self.b.setArray(check_vector(np.asarray(rhs_free))[lo:hi])
         ksp.solve(self.b, self.x)
         if ksp.getConvergedReason() < 0:
             raise SolverError(f"PETSc KSP ({self.solver}) did not converge: reason {ksp.getConvergedReason()}")

@@ -16,11 +16,13 @@ PETSc ranks, VTK output, post-processing) goes through these methods:
 - ``viscous_forces(e_el, v_el)``: Kelvin-Voigt forces with the reference stiffness (e, 16, 3)
 - ``mass()``: element mass matrices int rho S^T S dV (e, 16, 16) [kg] (Eq. 17)
 """
+import functools
+
 import numpy as np
 
 from .. import materials as mat
 from ..basis import Tables
-from ..errors import MaterialError
+from ..errors import MaterialError, SolverError
 from ..quadrature import layered_rule
 from .base import get_element
 
@@ -37,6 +39,20 @@ def _interp_rx(mesh, e0_el, points):
     xi, eta = points[:, 0], points[:, 1]
     N = 0.25 * (1 + NODE_XI[:, 0, None] * xi) * (1 + NODE_XI[:, 1, None] * eta)  # (4, q)
     return np.einsum("nq,enc->eqc", N, e0_el[:, 1::4])
+
+
+def _enhanced_solves(method):
+    """``method`` with a singular enhanced-strain matrix K_aa = int Gamma^T D Gamma dV (LAPACK's
+    "Singular matrix", from the NumPy or the compiled kernel) as one SolverError line."""
+    @functools.wraps(method)
+    def wrapped(self, *args, **kwargs):
+        try:
+            return method(self, *args, **kwargs)
+        except np.linalg.LinAlgError as exc:
+            raise SolverError(f"{self.variant.name}: the enhanced-strain matrix K_aa of an element is singular "
+                              f"({exc}): the thickness or the material stiffness is out of range (check H, E "
+                              "and the ply thicknesses)") from None
+    return wrapped
 
 
 class PointLaws:
@@ -238,6 +254,7 @@ class ElementSet:
         return self._stage
 
     # -- the element quantities -------------------------------------------------------------------
+    @_enhanced_solves
     def response(self, e_el, tangent=True):
         """F_e = int dE^T S dV (Eq. 21) [N], the exact tangent dF_e/de [N/m] and the strain
         energy [J] per element. Shape: e_el (e, 16, 3) -> (e, 16, 3), (e, 48, 48) or None, (e,)."""
@@ -247,6 +264,7 @@ class ElementSet:
             return self._failed(status, f, K, W)
         return self._response_numpy(e_el, tangent)
 
+    @_enhanced_solves
     def enhanced_parameters(self, e_el):
         """The condensed enhanced parameters alpha (e, n_a) of the elements at e_el."""
         if self.parent is not None:
@@ -260,6 +278,7 @@ class ElementSet:
         E, _ = self.variant.strain.strain(self.tables, self.data, e_el)
         return self._condense(E)[0]
 
+    @_enhanced_solves
     def stresses(self, e_el, linear=False):
         """Green strain E (enhanced where the variant has enhanced modes) and the second
         Piola-Kirchhoff stress S at this set's points, local frame. Shape: (e, q, 6) each [-], [Pa].
@@ -276,6 +295,7 @@ class ElementSet:
             E = self._condense(E)[1] if alpha is None else E + np.einsum("qIa,ea->eqI", self.Gamma, alpha)
         return E, self.laws.evaluate(E)[1]
 
+    @_enhanced_solves
     def strain_increment(self, e_el, phi_el):
         """Linearised strain dE/de . phi (e, q, 6) at e_el for a direction phi_el (e, 16, 3), or
         (m, e, q, 6) for directions (m, e, 16, 3); with enhanced modes it includes the change of
@@ -290,6 +310,7 @@ class ElementSet:
             out = out + np.einsum("qIa,pea->peqI", self.Gamma, dalpha)
         return out if many else out[0]
 
+    @_enhanced_solves
     def enhanced_increment(self, e_el, phi_el):
         """The change of the condensed enhanced parameters d alpha = -K_aa^-1 K_ae phi at e_el
         for a direction phi_el (e, 16, 3) -> (e, n_a), or directions (m, e, 16, 3) -> (m, e, n_a);
@@ -326,6 +347,7 @@ class ElementSet:
         S = E @ D if D is not None else np.einsum("eqIJ,eqJ->eqI", self.laws.reference_stiffness(), E)
         return E, S
 
+    @_enhanced_solves
     def algorithmic_forces(self, ea_el, eb_el):
         """Discrete gradient of the strain energy between two states, per element (e, 16, 3):
         int (dE/de at the midpoint)^T S_d dV with S_d . (E_b - E_a) = psi_b - psi_a at every point

@@ -12,6 +12,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import SolverError
+from ..solvers.checks import check_matrix, check_vector
 from ..solvers.linear import Factorization, factorize
 from ..solvers.system import SerialSystem, System, Terms
 
@@ -46,15 +47,16 @@ class DenseLDL(Factorization):
 
     def __init__(self, A):
         from scipy.linalg import lapack
-        A = A.toarray() if sp.issparse(A) else np.asarray(A, dtype=float)
+        A = check_matrix(A.toarray() if sp.issparse(A) else np.asarray(A, dtype=float), "the iteration matrix")
         self._ldu, self._ipiv, info = lapack.dsytrf(A, lower=0, lwork=64 * max(A.shape[0], 1))
         if info < 0:
             raise SolverError(f"dense LDL^T: illegal argument {-info}")
         d = self._pivots()
         scale = max(float(np.abs(np.diag(A)).max()), float(np.abs(A).max()), 1e-300)
         if info > 0 or np.abs(d).min() <= 1e-14 * scale:
-            raise SolverError(f"singular matrix (dense LDL^T: smallest pivot {np.abs(d).min():.3g} against "
-                              f"{scale:.3g})")
+            raise SolverError(f"the iteration matrix is singular (dense LDL^T: smallest pivot {np.abs(d).min():.3g} "
+                              f"against {scale:.3g}): a direction without stiffness or mass (too few constraints "
+                              "or joints, a mechanism) or material values out of range")
         self.negative_pivots = int(np.count_nonzero(d < 0))
 
     def _pivots(self):
@@ -74,7 +76,7 @@ class DenseLDL(Factorization):
 
     def solve(self, b):
         from scipy.linalg import lapack
-        x, info = lapack.dsytrs(self._ldu, self._ipiv, np.asarray(b, dtype=float), lower=0)
+        x, info = lapack.dsytrs(self._ldu, self._ipiv, check_vector(np.asarray(b, dtype=float)), lower=0)
         if info != 0:
             raise SolverError(f"dense LDL^T solve failed (info {info})")
         return x
@@ -244,7 +246,7 @@ class MechanismSystem(System):
         if self._mass_lu is None:
             mech = self.model
             M = with_diagonal(mech.mass_matrix()[self.free][:, self.free])
-            self._mass_lu = factorize(M, self.linear_solver, threads=self.threads)
+            self._mass_lu = factorize(M, self.linear_solver, threads=self.threads, what="the mass matrix")
             self.counters.factorizations += 1
             self.counters.analyses += 1
         self.counters.solves += 1

@@ -33,6 +33,7 @@ import scipy.sparse.linalg as spla
 
 from ..errors import InputError, SolverError
 from ..results import BucklingResult
+from .checks import check_matrix, singular
 from .linear import single_threaded_mkl
 from .linear import threads as _threads
 from .static import check_constrained
@@ -85,11 +86,14 @@ def solve_buckling(model, k=4, e=None, base=0.0, linear_solver=None, threads=Non
         Kp = system.matrix(e + h * v, Terms(stiffness=1.0, load=base + h))[0]
         Km = system.matrix(e - h * v, Terms(stiffness=1.0, load=base - h))[0]
         Ks = (Kp - Km) / (2.0 * h)
-        Ks = 0.5 * (Ks + Ks.T)
+        Ks = check_matrix(0.5 * (Ks + Ks.T), "the load-geometric stiffness matrix K_sigma")
         if len(free) <= DENSE_LIMIT:
             K0 = system.matrix(e, Terms(stiffness=1.0, load=base))[0].toarray()
             n = len(free)
-            mu, V = sla.eigh(-Ks.toarray(), K0, subset_by_index=[max(n - int(k) - 2, 0), n - 1])
+            try:
+                mu, V = sla.eigh(-Ks.toarray(), K0, subset_by_index=[max(n - int(k) - 2, 0), n - 1])
+            except np.linalg.LinAlgError as exc:  # K_0 not positive definite
+                raise singular("the tangent stiffness matrix K_0", f"or indefinite: {exc}") from None
         else:
             op = spla.LinearOperator(Ks.shape, matvec=system.solve, dtype=float)
             n_want = min(int(k) + 2, len(free) - 1)
@@ -104,6 +108,9 @@ def solve_buckling(model, k=4, e=None, base=0.0, linear_solver=None, threads=Non
         mu, V = mu[keep], V[:, keep]
         order = np.argsort(-mu)[:int(k)]
         lam, V = 1.0 / mu[order], V[:, order]
+        if not (np.isfinite(lam).all() and np.isfinite(V).all()):
+            raise SolverError("the buckling eigenproblem gave non-finite modes: check the loads, the thickness and "
+                              "the material parameters")
     shapes = np.zeros((model.n_dof, len(lam)))
     shapes[free] = V
     for i in range(shapes.shape[1]):

@@ -603,7 +603,7 @@ def stable_step(model, iterations=60, seed=0, system=None):
     if system is not None:
         solve = system.solve_mass
     else:
-        solve = factorize(red.matrix(model.mass_matrix()), definite=True).solve
+        solve = factorize(red.matrix(model.mass_matrix()), definite=True, what="the mass matrix").solve
     x = np.random.default_rng(seed).standard_normal(len(free))
     lam = 0.0
     for _ in range(iterations):

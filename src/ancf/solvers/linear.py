@@ -3,7 +3,9 @@
 Linear solvers (``linear_solver=``): ``pardiso`` (Intel MKL PARDISO via pypardiso; symmetric
 indefinite LDL^T with nested-dissection ordering, the fast default when installed) and
 ``superlu`` (SciPy's SuperLU with a fill-reducing minimum-degree ordering; always available).
-A singular matrix raises :class:`SolverError` instead of returning garbage. Both report the
+A singular matrix raises :class:`SolverError` instead of returning garbage, and so does a
+matrix or right-hand side with NaN or inf entries (:mod:`ancf.solvers.checks`), before it
+reaches the solver. Both report the
 inertia of the factorised matrix (``negative_pivots``: the number of negative eigenvalues, by
 Sylvester's law), which shows limit and bifurcation points of a tangent.
 
@@ -21,6 +23,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..errors import InputError, SolverError
+from .checks import check_matrix, check_vector, singular
 
 try:
     from ..kernels.csr_numba import upper_triangle
@@ -164,7 +167,7 @@ class Factorization:
 class SuperLUFactorization(Factorization):
     solver = "superlu"
 
-    def __init__(self, A, saddle=False):
+    def __init__(self, A, saddle=False, what="the stiffness matrix"):
         A = sp.csc_matrix(A)
         if A.shape[0] == 0:
             raise SolverError("empty system: every coordinate is fixed")
@@ -175,13 +178,13 @@ class SuperLUFactorization(Factorization):
                 self._lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                                      options={"SymmetricMode": True})
         except RuntimeError as exc:  # "Factor is exactly singular"
-            raise SolverError(f"singular matrix ({exc})") from None
+            raise singular(what, f"SuperLU: {exc}") from None
         # symmetric permutation and diagonal pivots: P A P^T = L U with U = D L^T, so the signs
         # of U's diagonal are the inertia of A (Sylvester)
         self.negative_pivots = None if saddle else int(np.count_nonzero(self._lu.U.diagonal() < 0))
 
     def solve(self, b):
-        return self._lu.solve(np.asarray(b, dtype=float))
+        return self._lu.solve(check_vector(np.asarray(b, dtype=float)))
 
 
 def _upper(A):
@@ -204,14 +207,15 @@ class PardisoFactorization(Factorization):
 
     solver = "pardiso"
 
-    def __init__(self, A, mtype=-2, spd=False, reuse=None, threads=None, saddle=False):
+    def __init__(self, A, mtype=-2, spd=False, reuse=None, threads=None, saddle=False,
+                 what="the stiffness matrix"):
         A = sp.csr_matrix(A)
         if A.shape[0] == 0:
             raise SolverError("empty system: every coordinate is fixed")
         U = _upper(A) if mtype in (2, -2) else A
         U.sort_indices()
         if not np.diff(U.indptr).all():
-            raise SolverError("singular matrix: a coordinate has no stiffness at all (empty row)")
+            raise singular(what, "a coordinate has no entry at all, an empty row")
         self._A = U
         self.threads = threads_for(U.shape[0], threads)
         if (isinstance(reuse, PardisoFactorization) and reuse._solver is not None and reuse._mtype == mtype
@@ -232,14 +236,14 @@ class PardisoFactorization(Factorization):
         err = self._call(phase, np.zeros(U.shape[0]))[1]
         if err != 0:
             self.free()
-            raise SolverError(f"singular or indefinite matrix (PARDISO error {err})")
+            raise singular(what, f"or indefinite: PARDISO error {err}")
         perturbed = self._solver.get_iparm(14)
         negative = self._solver.get_iparm(23)
         self.negative_pivots = int(negative) if mtype == -2 else 0
         if perturbed > 0 or (spd and negative > 0):
             self.free()
-            raise SolverError(f"singular matrix: {perturbed} perturbed and {negative} negative pivot(s) "
-                              "in PARDISO's LDL^T factorisation")
+            raise singular(what, f"{perturbed} perturbed and {negative} negative pivot(s) in PARDISO's LDL^T "
+                               "factorisation")
 
     @property
     def reused(self):  # the former name
@@ -281,7 +285,7 @@ class PardisoFactorization(Factorization):
         """Forward/back substitution with the stored factors (PARDISO phase 33)."""
         if self._solver is None:
             raise SolverError("this factorisation was released (taken over by a newer one)")
-        x, err = self._call(33, b)
+        x, err = self._call(33, check_vector(b))
         if err != 0:
             raise SolverError(f"PARDISO solve failed (error {err})")
         return np.ascontiguousarray(x)
@@ -340,7 +344,8 @@ def resolve_solver(linear_solver=None, backend=None):
     return name
 
 
-def factorize(A, linear_solver=None, spd=False, reuse=None, definite=False, threads=None, saddle=False):
+def factorize(A, linear_solver=None, spd=False, reuse=None, definite=False, threads=None, saddle=False,
+              what="the stiffness matrix"):
     """Factorise a symmetric sparse matrix ``A`` with ``linear_solver`` (default: fastest
     installed).
 
@@ -351,20 +356,24 @@ def factorize(A, linear_solver=None, spd=False, reuse=None, definite=False, thre
     LDL^T); it raises :class:`SolverError` if A is not. ``reuse``: an earlier factorisation
     whose symbolic analysis may be taken over (same sparsity pattern). ``threads``: see
     :func:`threads_for`. ``saddle=True``: A has zero diagonal entries (constraint rows of a
-    saddle-point system), which need pivoting beyond the diagonal.
+    saddle-point system), which need pivoting beyond the diagonal. ``what``: the matrix's name in
+    the errors (a non-finite entry, checked first: NonFiniteError; a singular matrix).
     """
     name = resolve_solver(linear_solver)
+    check_matrix(A, what)
     if name == "pardiso":
         return PardisoFactorization(A, mtype=2 if definite else -2, spd=spd, reuse=reuse, threads=threads,
-                                    saddle=saddle)
-    return SuperLUFactorization(A, saddle=saddle)
+                                    saddle=saddle, what=what)
+    return SuperLUFactorization(A, saddle=saddle, what=what)
 
 
 def check_residual(A, x, b):
     """Raise SolverError unless ``x`` is finite and solves A x = b to a relative 1e-6."""
     if not np.all(np.isfinite(x)):
-        raise SolverError("linear solve produced non-finite values (singular matrix)")
-    r = np.linalg.norm(A @ x - b)
-    nb = np.linalg.norm(b)
+        raise SolverError("the linear solve produced non-finite values: the matrix is singular or the loads and "
+                          "prescribed values are far too large")
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow: the solution is checked by the caller
+        r = np.linalg.norm(A @ x - b)
+        nb = np.linalg.norm(b)
     if nb > 0 and r > 1e-6 * nb:
         raise SolverError(f"linear solve inaccurate: relative residual {r / nb:.1e} (near-singular matrix)")

@@ -16,6 +16,7 @@ import scipy.sparse.linalg as spla
 
 from ..constraints import Reduction, free_rigid_modes, rigid_body_modes
 from ..errors import InputError, SolverError
+from .checks import NonFiniteError, check_matrix
 from .linear import factorize, resolve_solver, single_threaded_mkl, threads_for
 from .linear import threads as _threads
 
@@ -41,7 +42,12 @@ def solve_modes(model, k=10, e=None, sigma=None, linear_solver=None, tol=0.0, me
         raise InputError(f"method = {method!r}: expected 'block' or 'arpack'")
     backend = resolve_solver(linear_solver or backend)
     with _threads(threads_for(len(model.free_dofs), threads)):
-        return _solve_modes(model, k, e, sigma, backend, tol, method)
+        try:
+            return _solve_modes(model, k, e, sigma, backend, tol, method)
+        except np.linalg.LinAlgError as exc:  # LAPACK's Cholesky of M, or a dense eigh
+            raise SolverError(f"the modal eigenproblem failed ({exc}): the mass matrix is not positive definite or "
+                              "the stiffness is out of range; check the densities (rho > 0 everywhere), the "
+                              "thickness and the material parameters") from None
 
 
 def _solve_modes(model, k, e, sigma, backend, tol, method):
@@ -51,8 +57,8 @@ def _solve_modes(model, k, e, sigma, backend, tol, method):
     free = model.free_dofs
     indptr, indices, _ = model.dofmap.pattern
     red = Reduction(indptr, indices, free, model.n_dof)
-    K = red.matrix(model.stiffness_matrix(e))
-    M = red.matrix(model.mass_matrix())
+    K = check_matrix(red.matrix(model.stiffness_matrix(e)), "the stiffness matrix")
+    M = check_matrix(red.matrix(model.mass_matrix()), "the mass matrix")
     n_want = int(k) + n_rigid
     if n_want > len(free):
         raise InputError(f"k = {k}: the model has only {len(free) - n_rigid} elastic modes "
@@ -81,6 +87,9 @@ def _solve_modes(model, k, e, sigma, backend, tol, method):
         full = np.zeros((model.n_dof, n_rigid))
         full[free] = V[:, :n_rigid]
         lam[:n_rigid] = 2.0 * modal_strain_energy(model, full)
+    if not (np.isfinite(lam).all() and np.isfinite(V).all()):
+        raise SolverError("the modal eigenproblem gave non-finite modes: check the densities, the thickness and the "
+                          "material parameters")
     shapes = np.zeros((model.n_dof, len(lam)))
     shapes[free] = V
     return ModalResult(model, lam, shapes, n_rigid, e, time.perf_counter() - t0)
@@ -113,10 +122,13 @@ def _shift_invert_setup(K, M, sigma, backend):
     and M without its stored zeros (the assembled 12 x 12 node blocks are two-thirds zeros)."""
     sigma = _default_shift(K, M) if sigma is None else sigma
     A = _shifted(K, M, sigma)
+    what = "the shifted stiffness matrix K - sigma M"
     try:
-        lu = factorize(A, backend, definite=True)
+        lu = factorize(A, backend, definite=True, what=what)
+    except NonFiniteError:
+        raise
     except SolverError:
-        lu = factorize(A, backend)
+        lu = factorize(A, backend, what=what)
     return sigma, lu, _without_zeros(M)
 
 

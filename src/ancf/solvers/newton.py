@@ -49,6 +49,7 @@ All decisions depend on residuals only (not on timings), so a run is reproducibl
 import numpy as np
 
 from ..errors import InputError, SolverError
+from .checks import NonFiniteError
 
 STRATEGIES = ("full", "modified", "auto")
 
@@ -56,13 +57,15 @@ STRATEGIES = ("full", "modified", "auto")
 class NewtonResult:
     """``converged``, the relative residual norms ``residuals`` (one per evaluation, the first
     before any correction), ``iterations`` (corrections applied), ``tangents`` (iteration
-    matrices assembled)."""
+    matrices assembled), ``error``: the SolverError that ended the iteration (a singular
+    iteration matrix), or None."""
 
-    def __init__(self, converged, residuals, iterations, tangents):
+    def __init__(self, converged, residuals, iterations, tangents, error=None):
         self.converged = converged
         self.residuals = residuals
         self.iterations = iterations
         self.tangents = tangents
+        self.error = error
 
     def __repr__(self):
         state = "converged" if self.converged else "not converged"
@@ -168,8 +171,10 @@ class Newton:
             r_prev = r
             try:
                 dx = problem.solve(-R)
-            except SolverError:
-                return NewtonResult(False, hist, it, tangents)
+            except NonFiniteError:  # a NaN matrix at a finite residual: a defect of the input
+                raise
+            except SolverError as exc:
+                return NewtonResult(False, hist, it, tangents, error=exc)
             if not np.all(np.isfinite(dx)):
                 return NewtonResult(False, hist, it, tangents)
             if self.line_search:

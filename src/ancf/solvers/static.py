@@ -7,6 +7,7 @@ import numpy as np
 from ..constraints import free_rigid_modes
 from ..errors import ConstraintError, ConvergenceError, SolverError
 from ..results import StaticResult
+from .checks import NonFiniteError
 from .linear import threads as _threads
 from .newton import Newton
 from .progress import progress_reporter
@@ -165,10 +166,7 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
                         why = (f"the load step fell below 2^-{max_cuts} of the first ({dlam:.3g}; a limit "
                                "point or an instability? solve_path follows a path through it)" if too_small
                                else f"after {max_cuts} step cuts")
-                        raise ConvergenceError(
-                            f"Newton did not converge at load factor {lam_try:.6g} {why} "
-                            f"(last residuals {', '.join(f'{r:.3e}' for r in result.residuals[-4:])}); "
-                            "use more load steps or check the loads and constraints", history)
+                        raise _failure(lam, lam_try, result, why, history)
                     dlam /= 2.0
         finally:
             report.close()
@@ -182,6 +180,8 @@ def _first_increment(model, system, e, limit):
     a = np.zeros(model.n_dof)
     try:
         a[system.free] = system.solve(load_vector(model, system, e))
+    except NonFiniteError:
+        raise
     except SolverError:
         system.release()
         return np.inf
@@ -193,3 +193,15 @@ def _first_increment(model, system, e, limit):
 def _check_finite(e, what):
     if not np.all(np.isfinite(e)):
         raise SolverError(f"{what} produced non-finite coordinates")
+
+
+def _failure(lam, lam_try, result, why, history):
+    """The error that ends a static solve whose step from the converged state at load factor
+    ``lam`` to ``lam_try`` failed for good: a singular tangent at the start, else a
+    ConvergenceError."""
+    last = ", ".join(f"{r:.3e}" for r in result.residuals[-4:])
+    if result.error is not None and result.iterations == 0 and lam == 0.0:
+        return SolverError(f"Newton could not start at load factor {lam_try:.6g}: {result.error}")
+    cause = f"; the last tangent: {result.error}" if result.error is not None else ""
+    return ConvergenceError(f"Newton did not converge at load factor {lam_try:.6g} {why} (last residuals {last}"
+                            f"{cause}); use more load steps or check the loads and constraints", history)

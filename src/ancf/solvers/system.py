@@ -255,11 +255,18 @@ class SerialSystem(System):
         """Factorise the held iteration matrix (done by the first ``solve`` otherwise)."""
         if self._S is None:
             raise SolverError("no iteration matrix: call linearize first")
-        lu = factorize(self._S, self.linear_solver, reuse=self._lu_old, threads=self.threads, saddle=self._saddle)
+        lu = factorize(self._S, self.linear_solver, reuse=self._lu_old, threads=self.threads, saddle=self._saddle,
+                       what=self._what())
         self._lu, self._lu_old = lu, None
         self.counters.factorizations += 1
         self.counters.analyses += int(lu.analysed)
         return lu
+
+    def _what(self):
+        """The held iteration matrix's name in errors."""
+        terms = self._linearized[1] if self._linearized is not None else Terms()
+        what = "the iteration matrix (tangent stiffness and mass)" if terms.mass else "the tangent stiffness matrix"
+        return what + (" with its constraint rows" if self._saddle else "")
 
     @property
     def has_factorization(self):
@@ -273,7 +280,7 @@ class SerialSystem(System):
     def solve_mass(self, rhs):
         if self._mass_lu is None:
             self._mass_lu = factorize(self.red.matrix(self.M), self.linear_solver, definite=True,
-                                      threads=self.threads)
+                                      threads=self.threads, what="the mass matrix")
             self.counters.factorizations += 1
             self.counters.analyses += 1
         self.counters.solves += 1
