@@ -211,6 +211,8 @@ force = [0, 0, -1]
 type = "static"
 """
 
+VALUE = BASE.replace('fix = "all"', 'fix = "all"\n[[constraints]]\nnodes = [2]\nfix = "r3"\nvalue = 1e200')
+FORCE = BASE.replace("force = [0, 0, -1]", "force = [0, 0, -1e308]")
 LINEAR = ('type = "static"', 'type = "static"\nlinear = true')
 
 
@@ -267,10 +269,16 @@ def zero_enhanced_modes(monkeypatch):
 
 #: case files: (text, patch or None, fragment of the one-line message)
 CASES = {
+    "constraint value 1e200, linear": (edit(VALUE, LINEAR), None, "far too large"),
+    "constraint value 1e200, Newton": (VALUE, None, "largest prescribed change 1e+200"),
+    "force -1e308, linear": (edit(FORCE, LINEAR), None, "stresses of the linear solution are not finite"),
+    "force -1e308, Newton": (FORCE, None, "largest load component 1e+308 N"),
     "NaN tangent, linear": (edit(BASE, LINEAR), nan_tangent, "stiffness matrix has non-finite entries"),
     "NaN tangent, Newton": (BASE, nan_tangent, "stiffness matrix has non-finite entries"),
     "NaN tangent, 4 load steps": (edit(BASE, ('type = "static"', 'type = "static"\nsteps = 4')), nan_tangent,
                                   "stiffness matrix has non-finite entries"),
+    "NaN forces and tangent, 4 load steps": (edit(BASE, ('type = "static"', 'type = "static"\nsteps = 4')),
+                                             nan_everything, "elastic forces at the initial state are not finite"),
     "NaN tangent, modal": (edit(BASE, ('type = "static"', 'type = "modal"\nmodes = 2'),
                                 ('[[loads]]\ntype = "point"\nnode = 2\nforce = [0, 0, -1]\n', "")),
                            nan_tangent, "stiffness matrix has non-finite entries"),
@@ -368,6 +376,10 @@ API = {
                           "non-finite entries"),
     "NaN tangent, buckling": (lambda: plate().solve_buckling(2), nan_tangent, ancf.SolverError,
                               "non-finite entries"),
+    "a non-finite state to VTK": (lambda: write_vtu(plate(), "never.vtu", plate().e0 + np.inf), None,
+                                  ancf.SolverError, "VTK output: non-finite positions"),
+    "force -1e308, linear": (lambda: plate().add_point_force(5, (0, 0, -1e308)).solve_static(linear=True), None,
+                             ancf.SolverError, "far too large (largest load component 1e+308 N"),
     **{f"hourglass modes, linear ({s})": (lambda s=s: plate(order=(1, 1, 1)).solve_static(linear=True,
                                                                                        linear_solver=s),
                                           None, ancf.SolverError, "the stiffness matrix is singular")

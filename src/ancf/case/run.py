@@ -12,6 +12,7 @@ import numpy as np
 
 from ..errors import CaseError
 from ..io.atomic import check_output_folder, output_folder, write_json
+from ..solvers.checks import check_state
 from .build import build_model
 
 #: a dynamic case with more steps than this is refused unless ``allow_long`` is set
@@ -145,6 +146,7 @@ def _static(case, model, points, stage, progress, backend=None, petsc=None):
                                                          progress and progress(f"load factor {lam:.3g}")))
     if stage is None:
         return {}
+    check_state(model, result.e, "the static solution", linear=result.linear)  # before anything is written
     u = result.displacements()
     out = {"converged": result.converged, "load_factors": result.load_factors,
            "newton_iterations": result.iterations, "max_displacement": float(np.abs(u).max()),
@@ -177,6 +179,7 @@ def _modal(case, model, points, stage, progress, backend=None):
     modal = model.solve_modes(a["modes"], backend=backend)
     if stage is None:
         return {}
+    check_state(model, modal.shapes.T, "the mode shapes", stresses=False)
     if progress:
         progress("modes")
     out = {"modes": modal.rows(), "rigid_body_modes": int(modal.n_rigid)}
@@ -255,9 +258,10 @@ def _dynamic(case, model, points, stage, progress, ckpt, resume, note):
     hist = model.integrate(a["t_end"], a["dt"], method=a["method"], rho_inf=a["rho_inf"], v_init=v0,
                            rayleigh=tuple(a["rayleigh"]) if a["rayleigh"] else None, output_every=o["every"],
                            progress=_Estimate(n_steps, a["dt"], note, progress), **options)
+    e_all = hist.e
+    check_state(model, e_all, "the time history")  # every stored state, the last one's stresses
     en = hist.energy
     total = hist.total_energy
-    e_all = hist.e
     com = centre_of_mass(model, e_all[[0, -1]])
     out = {"steps": hist.steps, "t_end": float(hist.t[-1]), "stored_states": len(hist.t),
            "energy": {k: {"initial": float(v[0]), "final": float(v[-1])} for k, v in en.items()},
@@ -286,6 +290,7 @@ def _path(case, model, points, stage, progress):
                               displacement=a["displacement"], node=node, coordinate=a["coordinate"],
                               steps=a["steps"], max_steps=a["max_steps"],
                               progress=(lambda lam, its: progress(f"load factor {lam:.4g}")) if progress else None)
+    check_state(model, result.states, "the equilibrium path")
     out = {"converged": result.converged, "stopped": result.stopped, "steps": len(result) - 1,
            "load_factors": result.load_factors.tolist(), "negative_pivots": result.negative_pivots.tolist(),
            "newton_iterations": result.iterations.tolist(), "counters": result.counters.as_dict(),

@@ -10,6 +10,7 @@ import os
 
 import numpy as np
 
+from ..solvers.checks import check_fields
 from .atomic import atomic_path, write_text
 
 
@@ -71,10 +72,14 @@ class SurfaceGrid:
             out["ply"].append(np.full(len(r), p, dtype=np.int32))
             out["face"].append(np.full(len(r), face, dtype=np.int32))
         S = np.vstack(out["stress"])
-        return np.vstack(out["pts"]), {"displacement": np.vstack(out["disp"]), "green_strain": np.vstack(out["strain"]),
-                                       "pk2_stress": S, "von_mises": von_mises(S),
-                                       "ply_stress": np.vstack(out["ply_stress"]),
-                                       "ply": np.concatenate(out["ply"]), "face": np.concatenate(out["face"])}
+        with np.errstate(over="ignore", invalid="ignore"):  # checked below
+            vm = von_mises(S)
+        pts = np.vstack(out["pts"])
+        data = {"displacement": np.vstack(out["disp"]), "green_strain": np.vstack(out["strain"]),
+                "pk2_stress": S, "von_mises": vm, "ply_stress": np.vstack(out["ply_stress"]),
+                "ply": np.concatenate(out["ply"]), "face": np.concatenate(out["face"])}
+        check_fields(model, {"positions": pts, **data}, "VTK output")
+        return pts, data
 
 
 def write_vtu(model, path, e, refine=4, grid=None, point_data=None, linear=False):

@@ -18,7 +18,9 @@ from ..errors import InputError
 from ..results import TimeHistory
 from .integrators import (RK45, CentralDifference, EnergyMomentum, GeneralizedAlpha, HHT, Integrator,  # noqa: F401
                           run, stable_step)
+from .checks import check_state
 from .linear import threads as _threads
+from .system import SerialSystem
 
 METHODS = ("central-difference", "rk45", "generalized-alpha", "hht", "energy-momentum")
 CLASSES = {"central-difference": CentralDifference, "rk45": RK45, "generalized-alpha": GeneralizedAlpha,
@@ -95,8 +97,12 @@ def integrate(model, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=
         _check_resume(resume, integrator, state)
         with _threads(integrator.system.threads):
             integrator.set_state(state)
-    return run(integrator, t_end, history=hist, output_every=output_every, points=points, checkpoint=checkpoint,
+    hist = run(integrator, t_end, history=hist, output_every=output_every, points=points, checkpoint=checkpoint,
                checkpoint_every=checkpoint_every, progress=progress, stop_after=stop_after)
+    check_state(model, integrator.e, "the time history's last state",
+                stresses=isinstance(integrator.system, SerialSystem))  # a distributed one: its share only
+    check_state(model, integrator.v, "the time history's last velocities", stresses=False)
+    return hist
 
 
 def _check_resume(path, integrator, state):

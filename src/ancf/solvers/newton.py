@@ -145,10 +145,12 @@ class Newton:
             pending = None
             if self.refresh_cost is None:
                 self._price = self.default_refresh_cost(len(R))
-            r = float(np.linalg.norm(R))
-            hist.append(r / ref)
-            if not np.isfinite(r):
+            with np.errstate(over="ignore", invalid="ignore"):
+                r = float(np.linalg.norm(R))
+            if not (np.isfinite(r) and np.isfinite(ref)):  # an overflowing reference would accept anything
+                hist.append(float("nan"))
                 return NewtonResult(False, hist, it, tangents)
+            hist.append(r / ref)
             if self.diverge is not None and len(hist) > 3 and hist[-1] > self.diverge * max(hist[0], 1e-3):
                 return NewtonResult(False, hist, it, tangents)
             if small and r <= self.stall_tol * ref:  # corrections at round-off

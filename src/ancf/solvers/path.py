@@ -36,6 +36,7 @@ import numpy as np
 from ..constraints import coordinate_offsets
 from ..errors import ConvergenceError, InputError, SolverError
 from ..results import PathResult
+from .checks import check_state
 from .linear import threads as _threads
 from .newton import Newton
 from .progress import progress_reporter
@@ -372,6 +373,7 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                     size = np.copysign(min(abs(size), max_step * abs(size0)), size)
         finally:
             report.close()
+    check_state(model, np.array(states), "the equilibrium path", stresses=isinstance(system, SerialSystem))
     return PathResult(model, np.array(lams), np.array(states), pivots, its, history, converged, stopped,
                       control, dof, time.perf_counter() - t0, counters.copy())
 

@@ -7,7 +7,7 @@ import numpy as np
 from ..constraints import free_rigid_modes
 from ..errors import ConstraintError, ConvergenceError, SolverError
 from ..results import StaticResult
-from .checks import NonFiniteError
+from .checks import NonFiniteError, check_state, input_scale
 from .linear import threads as _threads
 from .newton import Newton
 from .progress import progress_reporter
@@ -47,7 +47,8 @@ class StaticProblem:
         F = self.system.forces(e)
         Fext = self.model.external_forces(e, self.lam)
         R = (F - Fext)[self.free]
-        return R, max(np.linalg.norm(Fext), np.linalg.norm(F), 1e-30)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow fails the iteration (Newton)
+            return R, max(np.linalg.norm(Fext), np.linalg.norm(F), 1e-30)
 
     def linearize(self, e):
         self.system.linearize(e, self.terms(), self.border(e))
@@ -107,10 +108,11 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
     if system is None:
         system = SerialSystem(model, linear_solver=linear_solver or backend, threads=threads)
     counters = system.counters
+    serial = isinstance(system, SerialSystem)  # a distributed one holds only its share of the elements
     with _threads(system.threads):
         if linear:
             e = model.e0 + system.solve_linear()
-            _check_finite(e, "linear solve")
+            check_state(model, e, "the linear solution", linear=True, stresses=serial)
             counters.steps += 1
             return StaticResult(model, e, [], [1.0], True, time.perf_counter() - t0, counters.copy(), linear=True)
         solver = Newton(newton, tol=rtol, max_iter=max_iter, dtol=dtol, diverge=1e3, counters=counters,
@@ -132,6 +134,10 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
         try:
             while lam < 1.0 - 1e-14:
                 lam_try = min(1.0, lam + dlam)
+                if lam_try <= lam:  # a step below the round-off of the load factor
+                    raise ConvergenceError(f"Newton did not converge beyond load factor {lam:.6g}: the load step "
+                                           f"({dlam:.3g}) fell below its round-off; check the loads and the "
+                                           f"prescribed values ({input_scale(model)})", history)
                 e_try = e.copy()
                 fixed, values = prescribed_values(model, lam_try)
                 e_try[fixed] = values
@@ -166,10 +172,11 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
                         why = (f"the load step fell below 2^-{max_cuts} of the first ({dlam:.3g}; a limit "
                                "point or an instability? solve_path follows a path through it)" if too_small
                                else f"after {max_cuts} step cuts")
-                        raise _failure(lam, lam_try, result, why, history)
+                        raise _failure(model, system, e, lam, lam_try, result, why, history)
                     dlam /= 2.0
         finally:
             report.close()
+        check_state(model, e, "the static solution", stresses=serial)
     return StaticResult(model, e, history, lams, converged, time.perf_counter() - t0, counters.copy())
 
 
@@ -190,18 +197,24 @@ def _first_increment(model, system, e, limit):
     return first_increment(model, a, limit)
 
 
-def _check_finite(e, what):
-    if not np.all(np.isfinite(e)):
-        raise SolverError(f"{what} produced non-finite coordinates")
-
-
-def _failure(lam, lam_try, result, why, history):
-    """The error that ends a static solve whose step from the converged state at load factor
-    ``lam`` to ``lam_try`` failed for good: a singular tangent at the start, else a
-    ConvergenceError."""
+def _failure(model, system, e, lam, lam_try, result, why, history):
+    """The error that ends a static solve whose step from the converged state e at load factor
+    ``lam`` to ``lam_try`` failed for good: the input that likely caused it where the failure
+    shows one, else a ConvergenceError."""
+    moved = lam > 0.0
     last = ", ".join(f"{r:.3e}" for r in result.residuals[-4:])
-    if result.error is not None and result.iterations == 0 and lam == 0.0:
+    if result.error is not None and result.iterations == 0 and not moved:
         return SolverError(f"Newton could not start at load factor {lam_try:.6g}: {result.error}")
+    if not np.isfinite(result.residuals[0]):
+        with np.errstate(all="ignore"):
+            F = system.forces(e)
+        where = f"the state at load factor {lam:.6g}" if moved else "the initial state"
+        if not np.all(np.isfinite(F)):
+            return SolverError(f"the elastic forces at {where} are not finite: check the material parameters, "
+                               "ply angles and thickness")
+        return SolverError(f"the residual at load factor {lam_try:.6g} is not finite before any correction (an "
+                           f"overflow or an inverted element): check the loads and prescribed values "
+                           f"({input_scale(model)})")
     cause = f"; the last tangent: {result.error}" if result.error is not None else ""
     return ConvergenceError(f"Newton did not converge at load factor {lam_try:.6g} {why} (last residuals {last}"
                             f"{cause}); use more load steps or check the loads and constraints", history)

@@ -30,6 +30,7 @@ import scipy.sparse as sp
 
 from ..constraints import Reduction
 from ..errors import InputError, SolverError
+from .checks import check_state
 from .linear import factorize, resolve_solver, threads_for
 
 
@@ -311,6 +312,7 @@ class SerialSystem(System):
         self.counters.analyses += 1
         self.counters.solves += 1
         u[self.free] = lu.solve(rhs[self.free])
+        check_state(model, u, "the linear solution", stresses=False)  # an overflow: name the loads
         check_residual(Kf, u[self.free], rhs[self.free])
         return u
 
