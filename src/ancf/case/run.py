@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from ..errors import CaseError
+from ..errors import CaseError, InputError
 from ..io.atomic import check_output_folder, output_folder, write_json
 from ..solvers.checks import check_state
 from .build import build_model
@@ -74,6 +74,12 @@ def run_case(case, out, progress=None, backend=None, petsc_solver="auto", resume
     if kind == "dynamic":
         n_steps = dynamic_steps(a["t_end"], a["dt"])
         check_steps(n_steps, f"{src}: [analysis] t_end / dt", allow_long)
+    if kind == "static":
+        from ..solvers.static import check_load_steps
+        try:
+            check_load_steps(a["steps"])
+        except InputError as exc:
+            raise CaseError(f"{src}: [analysis] {exc}") from None
     if writer:
         check_output_folder(out, "--out")  # before anything runs
     t0 = time.perf_counter()

@@ -5,7 +5,7 @@ import time
 import numpy as np
 
 from ..constraints import free_rigid_modes
-from ..errors import ConstraintError, ConvergenceError, SolverError
+from ..errors import ConstraintError, ConvergenceError, InputError, SolverError
 from ..results import StaticResult
 from .checks import NonFiniteError, check_state, input_scale
 from .linear import threads as _threads
@@ -15,6 +15,17 @@ from .steps import ROTATION_LIMIT, TARGET_ITERATIONS, first_increment, load_vect
 from .system import SerialSystem, Terms, check_positive_int, prescribed_values
 
 _prescribed = prescribed_values  # the former name
+
+
+def check_load_steps(steps, rtol=1e-8, name="steps"):
+    """The number of load steps as an int, or InputError when a step 1/steps of the load lies
+    below Newton's relative tolerance ``rtol``: such a step is converged before any correction
+    and cannot change the state (at most 1/rtol steps)."""
+    steps = check_positive_int(name, steps)
+    if steps * rtol > 1.0:
+        raise InputError(f"{name} = {steps}: a load step of 1/{steps} of the load lies below the Newton tolerance "
+                         f"rtol = {rtol:g} and would not change the state; use at most {int(1.0 / rtol)} steps")
+    return steps
 
 
 def check_constrained(model):
@@ -102,7 +113,7 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
     converged step; ``progress``: True for a progress bar, or ``progress(lam, iterations)``
     after each converged step. ``backend``: the former spelling of ``linear_solver``.
     """
-    steps = check_positive_int("steps", steps)
+    steps = check_load_steps(steps, rtol)
     check_constrained(model)
     t0 = time.perf_counter()
     if system is None:
