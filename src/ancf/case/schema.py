@@ -58,8 +58,10 @@ SECTIONS = {
     ],
     "analysis": [
         ("type", STRING, REQUIRED, "what to solve", ("static", "modal", "dynamic", "path", "buckling")),
-        ("steps", INTEGER, 1, "static, path: load steps (the first is 1/steps of the target)", None),
-        ("linear", BOOL, False, "static: solve K0 u = F instead of Newton", None),
+        ("steps", INTEGER, 1, "static, path: load steps (the first is 1/steps of the target); static: at most "
+                              "1e8 (a smaller step lies below Newton's tolerance)", None),
+        ("linear", BOOL, False, "static: solve K0 u = F instead of Newton; result.vtu then holds the linearised "
+                                 "strain and the stress D_0 E_lin", None),
         ("modes", INTEGER, 10, "modal: number of elastic modes; buckling: number of buckling modes", None),
         ("t_end", NUMBER, None, "dynamic: end time [s], >= 0", None),
         ("dt", NUMBER, None, "dynamic: time step [s], > 0", None),
