@@ -13,8 +13,9 @@ import time
 
 import numpy as np
 
-from ..errors import CaseError
+from ..errors import CaseError, InputError
 from ..io.atomic import check_output_folder, output_folder, write_json
+from ..solvers.checks import check_state
 from .build import build_model
 
 #: a dynamic case with more steps than this is refused unless ``allow_long`` is set
@@ -76,6 +77,12 @@ def run_case(case, out, progress=None, backend=None, petsc_solver="auto", resume
     if kind == "dynamic":
         n_steps = dynamic_steps(a["t_end"], a["dt"])
         check_steps(n_steps, f"{src}: [analysis] t_end / dt", allow_long)
+    if kind == "static":
+        from ..solvers.static import check_load_steps
+        try:
+            check_load_steps(a["steps"])
+        except InputError as exc:
+            raise CaseError(f"{src}: [analysis] {exc}") from None
     if writer:
         check_output_folder(out, "--out")  # before anything runs
     t0 = time.perf_counter()
@@ -200,6 +207,7 @@ def _static(case, model, points, stage, progress, backend=None, petsc=None, note
                                                          progress and progress(f"load factor {lam:.3g}")))
     if stage is None:
         return {}
+    check_state(model, result.e, "the static solution", linear=result.linear)  # before anything is written
     u = result.displacements()
     out = {"converged": result.converged, "load_factors": result.load_factors,
            "newton_iterations": result.iterations, "max_displacement": float(np.abs(u).max()),
@@ -209,7 +217,7 @@ def _static(case, model, points, stage, progress, backend=None, petsc=None, note
             note(f"writing {len(states)} load steps as a VTK series: vtk/static.pvd")
             write_series(model, os.path.join(stage, "vtk"), "static", [s[0] for s in states], [s[1] for s in states])
         note("writing result.vtu")
-        write_vtu(model, os.path.join(stage, "result.vtu"), result.e)
+        write_vtu(model, os.path.join(stage, "result.vtu"), result.e, linear=result.linear)
     if model.multibody:  # bodies, joint reactions (and their VTK)
         from ..multibody.case import multibody_summary
         out["multibody"] = multibody_summary(result, stage if o["vtk"] else None)
@@ -242,6 +250,7 @@ def _modal(case, model, points, stage, progress, backend=None, note=None):
         return {}
     note(f"eigen-solve done in {time.perf_counter() - t0:.1f} s: {len(modal.omega)} modes "
          f"({int(modal.n_rigid)} rigid-body); classifying them by their strain energy")
+    check_state(model, modal.shapes.T, "the mode shapes", stresses=False)
     if progress:
         progress("modes")
     out = {"modes": modal.rows(), "rigid_body_modes": int(modal.n_rigid)}
@@ -323,9 +332,10 @@ def _dynamic(case, model, points, stage, progress, ckpt, resume, note):
                            rayleigh=tuple(a["rayleigh"]) if a["rayleigh"] else None, output_every=o["every"],
                            progress=_Estimate(n_steps, a["dt"], note, progress), fingerprint=case_fingerprint(case),
                            **options)
+    e_all = hist.e
+    check_state(model, e_all, "the time history")  # every stored state, the last one's stresses
     en = hist.energy
     total = hist.total_energy
-    e_all = hist.e
     com = centre_of_mass(model, e_all[[0, -1]])
     out = {"steps": hist.steps, "t_end": float(hist.t[-1]), "stored_states": len(hist.t),
            "energy": {k: {"initial": float(v[0]), "final": float(v[-1])} for k, v in en.items()},
@@ -358,6 +368,7 @@ def _path(case, model, points, stage, progress, note=None):
                               displacement=a["displacement"], node=node, coordinate=a["coordinate"],
                               steps=a["steps"], max_steps=a["max_steps"],
                               progress=(lambda lam, its: progress(f"load factor {lam:.4g}")) if progress else None)
+    check_state(model, result.states, "the equilibrium path")
     out = {"converged": result.converged, "stopped": result.stopped, "steps": len(result) - 1,
            "load_factors": result.load_factors.tolist(), "negative_pivots": result.negative_pivots.tolist(),
            "newton_iterations": result.iterations.tolist(), "counters": result.counters.as_dict(),

@@ -55,6 +55,7 @@ All decisions depend on residuals only (not on timings), so a run is reproducibl
 import numpy as np
 
 from ..errors import InputError, SolverError
+from .checks import NonFiniteError
 
 STRATEGIES = ("full", "modified", "auto")
 
@@ -62,13 +63,15 @@ STRATEGIES = ("full", "modified", "auto")
 class NewtonResult:
     """``converged``, the relative residual norms ``residuals`` (one per evaluation, the first
     before any correction), ``iterations`` (corrections applied), ``tangents`` (iteration
-    matrices assembled)."""
+    matrices assembled), ``error``: the SolverError that ended the iteration (a singular
+    iteration matrix), or None."""
 
-    def __init__(self, converged, residuals, iterations, tangents):
+    def __init__(self, converged, residuals, iterations, tangents, error=None):
         self.converged = converged
         self.residuals = residuals
         self.iterations = iterations
         self.tangents = tangents
+        self.error = error
 
     def __repr__(self):
         state = "converged" if self.converged else "not converged"
@@ -166,10 +169,12 @@ class Newton:
             pending = None
             if self.refresh_cost is None:
                 self._price = self.default_refresh_cost(len(R))
-            r = float(np.linalg.norm(R))
-            hist.append(r / ref)
-            if not np.isfinite(r):
+            with np.errstate(over="ignore", invalid="ignore"):
+                r = float(np.linalg.norm(R))
+            if not (np.isfinite(r) and np.isfinite(ref)):  # an overflowing reference would accept anything
+                hist.append(float("nan"))
                 return NewtonResult(False, hist, it, tangents)
+            hist.append(r / ref)
             if self.diverge is not None and len(hist) > 3 and hist[-1] > self.diverge * max(hist[0], 1e-3):
                 return NewtonResult(False, hist, it, tangents)
             if small and r <= self.stall_tol * ref:  # corrections at round-off
@@ -192,8 +197,10 @@ class Newton:
             r_prev = r
             try:
                 dx = problem.solve(-R)
-            except SolverError:
-                return NewtonResult(False, hist, it, tangents)
+            except NonFiniteError:  # a NaN matrix at a finite residual: a defect of the input
+                raise
+            except SolverError as exc:
+                return NewtonResult(False, hist, it, tangents, error=exc)
             if not np.all(np.isfinite(dx)):
                 return NewtonResult(False, hist, it, tangents)
             if self.line_search:
