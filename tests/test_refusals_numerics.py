@@ -187,6 +187,22 @@ def test_case_file_linear_analysis_writes_beam_theory_stresses(tmp_path, capsys)
     check_vtu_beam(tmp_path / "out" / "result.vtu", P)
 
 
+def test_modal_vtk_has_the_linearised_stresses_of_each_mode(tmp_path):
+    """A free plate's modes as VTK: a rigid-body shape, drawn at a tenth of the plate's size, is
+    stress-free (its Green strain, a rotation's quadratic part, gave ~E/200), and an elastic
+    mode's stress is D_0 E_lin of the drawn shape."""
+    case = tmp_path / "free.toml"
+    case.write_text(edit(BASE, ('type = "static"', 'type = "modal"\nmodes = 2'),
+                         ('[[constraints]]\nedge = "x0"\nfix = "all"\n', ""),
+                         ('[[loads]]\ntype = "point"\nnode = 2\nforce = [0, 0, -1]\n', "")))
+    assert main(["run", str(case), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    summary = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert summary["rigid_body_modes"] == 6
+    stress = [np.abs(meshio.read(tmp_path / "out" / "vtk" / f"modes_{k:05d}.vtu").point_data["pk2_stress"]).max()
+              for k in range(8)]
+    assert max(stress[:6]) < 1e-6 * min(stress[6:])
+
+
 # -- the battery: non-finite values, absurd step counts, singular matrices -----------------------
 BASE = """
 [geometry]

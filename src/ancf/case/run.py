@@ -193,7 +193,8 @@ def _modal(case, model, points, stage, progress, backend=None):
     shapes = [model.e0 + 0.1 * size * modal.shapes[:, i] / max(np.abs(modal.shapes[:, i]).max(), 1e-300)
               for i in range(modal.shapes.shape[1])]
     if o["vtk"]:
-        write_series(model, os.path.join(stage, "vtk"), "modes", np.arange(1, len(shapes) + 1), shapes)
+        # the modes of K_0 phi = omega^2 M phi: the linearised strain and stress of each scaled shape
+        write_series(model, os.path.join(stage, "vtk"), "modes", np.arange(1, len(shapes) + 1), shapes, linear=True)
     if o["plots"]:
         idx = list(range(modal.n_rigid, min(len(modal.omega), modal.n_rigid + 8)))
         plot.mode_panel(modal, idx, os.path.join(stage, "modes.png"),
