@@ -296,17 +296,22 @@ class ElementSet:
         return E, self.laws.evaluate(E)[1]
 
     @_enhanced_solves
-    def strain_increment(self, e_el, phi_el):
+    def strain_increment(self, e_el, phi_el, dalpha=None):
         """Linearised strain dE/de . phi (e, q, 6) at e_el for a direction phi_el (e, 16, 3), or
         (m, e, q, 6) for directions (m, e, 16, 3); with enhanced modes it includes the change of
-        the condensed parameters, Gamma d alpha (:meth:`enhanced_increment`)."""
+        the condensed parameters, Gamma d alpha (:meth:`enhanced_increment`, or ``dalpha`` when
+        the caller has it: (e, n_a), or (m, e, n_a) for several directions)."""
         phi_el = np.asarray(phi_el, dtype=float)
         many = phi_el.ndim == 4
         phis = phi_el if many else phi_el[None]
         out = self.variant.strain.increment(self.tables, self.data, e_el, phis)
         if self.n_enhanced:
-            dalpha = (self.parent.enhanced_increment(e_el, phis) if self.parent is not None
-                      else self._enhanced_increment(e_el, out))
+            if dalpha is not None:
+                dalpha = np.asarray(dalpha, dtype=float).reshape(len(phis), len(e_el), -1)
+            elif self.parent is not None:
+                dalpha = self.parent.enhanced_increment(e_el, phis)
+            else:
+                dalpha = self._enhanced_increment(e_el, out)
             out = out + np.einsum("qIa,pea->peqI", self.Gamma, dalpha)
         return out if many else out[0]
 
@@ -327,22 +332,27 @@ class ElementSet:
         return dalpha if many else dalpha[0]
 
     def _enhanced_increment(self, e_el, dE_phi):
-        """d alpha (m, e, n_a) of the compatible strain increments dE_phi (m, e, q, 6) at e_el."""
-        E, _ = self.variant.strain.strain(self.tables, self.data, e_el)
+        """d alpha (m, e, n_a) of the compatible strain increments dE_phi (m, e, q, 6) at e_el
+        (at e0 the strain is zero: not formed)."""
+        if np.array_equal(e_el, self.tables.e0_el):
+            E = np.zeros(self.tables.dV.shape + (6,))
+        else:
+            E, _ = self.variant.strain.strain(self.tables, self.data, e_el)
         _, _, _, _, C, Kaa = self._condense(E)
         G, dV = self.Gamma, self.tables.dV
         Cd = dE_phi @ C if np.ndim(C) == 2 else np.einsum("eqIJ,peqJ->peqI", C, dE_phi)
         Kae_phi = np.einsum("qIa,peqI,eq->pea", G, Cd, dV)
         return -np.linalg.solve(Kaa[None], Kae_phi[..., None])[..., 0]
 
-    def linear_stresses(self, e_el):
+    def linear_stresses(self, e_el, dalpha=None):
         """The strains and stresses of a linear analysis (K_0 u = F): the linearised strain
         E_lin = dE/de|_e0 . (e - e0), with the linearised change of the condensed enhanced
-        parameters, and S = D_0 E_lin with D_0 the reference stiffness of each point
+        parameters (``dalpha`` when the caller has it, see :meth:`strain_increment`), and
+        S = D_0 E_lin with D_0 the reference stiffness of each point
         (:meth:`PointLaws.reference_stiffness`), local frame. Both are linear in e - e0.
         Shape: (e, q, 6) each [-], [Pa]."""
         e0_el = self.tables.e0_el
-        E = self.strain_increment(e0_el, np.asarray(e_el, dtype=float) - e0_el)
+        E = self.strain_increment(e0_el, np.asarray(e_el, dtype=float) - e0_el, dalpha)
         D = self.laws.single
         S = E @ D if D is not None else np.einsum("eqIJ,eqJ->eqI", self.laws.reference_stiffness(), E)
         return E, S

@@ -58,12 +58,18 @@ class SurfaceGrid:
         e_el = model.dofmap.gather(e)
         e0_el = model.dofmap.gather(model.e0)
         out = {k: [] for k in ("pts", "disp", "strain", "stress", "ply_stress", "ply", "face")}
+        dalpha = {}  # linear: the enhanced parameters' change, once per parent set
         for els, s, p, face in self.sheets:
             t = s.tables
             x, x0 = e_el[els], e0_el[els]
             r = np.einsum("eqk,ekc->eqc", t.S, x).reshape(-1, 3)
             r0 = np.einsum("eqk,ekc->eqc", t.S, x0).reshape(-1, 3)
-            E, S = s.stresses(x, linear=linear)
+            if linear:
+                if s.n_enhanced and id(s.parent) not in dalpha:
+                    dalpha[id(s.parent)] = s.parent.enhanced_increment(x0, x - x0)
+                E, S = s.linear_stresses(x, dalpha.get(id(s.parent)))
+            else:
+                E, S = s.stresses(x)
             out["pts"].append(r)
             out["disp"].append(r - r0)
             out["strain"].append(E.reshape(-1, 6))
