@@ -338,21 +338,23 @@ def deadline(seconds):
 @pytest.mark.parametrize("name", CASES)
 def test_bad_case_fails_in_one_line_and_keeps_the_output(name, tmp_path, capsys, monkeypatch):
     text, patch, fragment = CASES[name]
+    out = tmp_path / "out"
+    good = tmp_path / "good.toml"
+    good.write_text(BASE)
+    assert main(["run", str(good), "--out", str(out), "--quiet"]) == 0  # an earlier output
+    before = {f: (out / f).read_bytes() for f in sorted(os.listdir(out))}
+    capsys.readouterr()
     if patch is not None:
         patch(monkeypatch)
     case = tmp_path / "bad.toml"
     case.write_text(text)
-    out = tmp_path / "out"
-    out.mkdir()
-    (out / "result.json").write_text('{"earlier": true}')
     with deadline(120):
         assert main(["run", str(case), "--out", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "error:" in err and fragment in err, err
     assert "Singular matrix" not in err and "use more load steps" not in err, err
-    assert sorted(os.listdir(out)) == ["result.json"]
-    assert json.loads((out / "result.json").read_text()) == {"earlier": True}
-    assert sorted(os.listdir(tmp_path)) == ["bad.toml", "out"]  # no staging folder left
+    assert {f: (out / f).read_bytes() for f in sorted(os.listdir(out))} == before
+    assert sorted(os.listdir(tmp_path)) == ["bad.toml", "good.toml", "out"]  # no staging folder left
 
 
 def plate(element="P48", order=(4, 4, 2)):
