@@ -83,10 +83,12 @@ def solve_buckling(model, k=4, e=None, base=0.0, linear_solver=None, threads=Non
         if not vmax > 0:
             raise SolverError("the loads do not move the model: no pre-buckling state")
         h = step * scale / vmax
-        Kp = system.matrix(e + h * v, Terms(stiffness=1.0, load=base + h))[0]
-        Km = system.matrix(e - h * v, Terms(stiffness=1.0, load=base - h))[0]
-        Ks = (Kp - Km) / (2.0 * h)
-        Ks = check_matrix(0.5 * (Ks + Ks.T), "the load-geometric stiffness matrix K_sigma")
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow: checked below
+            Kp = system.matrix(e + h * v, Terms(stiffness=1.0, load=base + h))[0]
+            Km = system.matrix(e - h * v, Terms(stiffness=1.0, load=base - h))[0]
+            Ks = (Kp - Km) / (2.0 * h)
+            Ks = 0.5 * (Ks + Ks.T)
+        Ks = check_matrix(Ks, "the load-geometric stiffness matrix K_sigma")
         if len(free) <= DENSE_LIMIT:
             K0 = system.matrix(e, Terms(stiffness=1.0, load=base))[0].toarray()
             n = len(free)

@@ -43,7 +43,8 @@ def check_vector(b, what="the right-hand side"):
 
 def singular(what, detail):
     """The SolverError of a singular ``what`` (a matrix), ``detail`` from the linear solver."""
-    hint = "check the densities (rho > 0 everywhere)" if _kind(what) == "mass" else SINGULAR_HINT
+    hint = ("check the densities (rho > 0 everywhere) and the mass quadrature order" if _kind(what) == "mass"
+            else SINGULAR_HINT)
     return SolverError(f"{what} is singular ({detail}): {hint}")
 
 

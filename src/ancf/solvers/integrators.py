@@ -458,8 +458,13 @@ class GeneralizedAlpha(Integrator):
                 return tt, ee, vv, aa
             except _NoConvergence:
                 continue
+        hint = ""
+        if first and not np.isfinite(first[0]):
+            from .checks import input_scale
+            hint = (f"; its residual is not finite before any correction: check the loads and prescribed values "
+                    f"({input_scale(self.model)})")
         raise ConvergenceError(f"implicit step at t = {t:.6g} s did not converge after {self.max_cuts} step "
-                               f"halvings (dt = {sub:.3g} s)", first)
+                               f"halvings (dt = {sub:.3g} s){hint}", first)
 
     def attempt(self, t, h, e, v, a):
         """One step of size h by Newton on a_{n+1}; raises _NoConvergence."""

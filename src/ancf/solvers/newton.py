@@ -141,7 +141,8 @@ class Newton:
         pending = None  # the residual at x, already evaluated by the line search
         self._stale_failed = False  # auto: a held matrix has increased the residual in this solve
         for it in range(self.max_iter + 1):
-            R, ref = problem.residual(x) if pending is None else pending
+            with np.errstate(over="ignore", invalid="ignore"):  # an overflow fails the iteration below
+                R, ref = problem.residual(x) if pending is None else pending
             pending = None
             if self.refresh_cost is None:
                 self._price = self.default_refresh_cost(len(R))
@@ -197,7 +198,8 @@ class Newton:
         s, side = 1.0, 0
         for k in range(self.max_backtracks + 1):
             small = problem.update(x, s * dx if s != 1.0 else dx) <= self.dtol
-            R1, ref1 = problem.residual(x)
+            with np.errstate(over="ignore", invalid="ignore"):
+                R1, ref1 = problem.residual(x)
             g = float(np.dot(dx, R1)) if np.all(np.isfinite(R1)) else np.inf
             if g0 >= 0 or abs(g) <= 0.8 * abs(g0) or (g < 0 and s == 1.0) or k == self.max_backtracks or small:
                 return (R1, ref1), small

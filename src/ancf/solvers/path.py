@@ -36,7 +36,7 @@ import numpy as np
 from ..constraints import coordinate_offsets
 from ..errors import ConvergenceError, InputError, SolverError
 from ..results import PathResult
-from .checks import check_state
+from .checks import check_state, input_scale
 from .linear import threads as _threads
 from .newton import Newton
 from .progress import progress_reporter
@@ -288,7 +288,10 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
             size0 = dlam0
             make = lambda size: Load(size)  # noqa: E731
         steps_cap = abs(load_factor or 1.0) / steps / abs(size0) if control == "load" else None
-        force_scale = 1e-3 * abs(dlam0) * float(np.linalg.norm(model.external_forces(e)))
+        with np.errstate(over="ignore"):
+            force_scale = 1e-3 * abs(dlam0) * float(np.linalg.norm(model.external_forces(e)))
+        if not np.isfinite(force_scale):
+            raise SolverError(f"the loads are far too large: their norm overflows ({input_scale(model)})")
         size = size0
         report = progress_reporter(progress, abs(load_factor or 1.0), "path", unit="load")
         states, lams, pivots, its, history = [x[:-1].copy()], [x[-1]], [neg], [0], []
@@ -322,9 +325,12 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                         converged = False
                         stopped = "not converged"
                         if raise_on_failure:
+                            res = history[-1]["residuals"]
+                            hint = ("; the residual is not finite before any correction: check the loads and "
+                                    f"prescribed values ({input_scale(model)})" if res and not np.isfinite(res[0]) else "")
                             raise ConvergenceError(
                                 f"path step from load factor {x[-1]:.6g} did not converge after {max_cuts} step cuts "
-                                f"in a row (last residuals {', '.join(f'{r:.3e}' for r in history[-1]['residuals'][-4:])})",
+                                f"in a row (last residuals {', '.join(f'{r:.3e}' for r in res[-4:])}){hint}",
                                 history)
                         break
                     size = size / 2.0

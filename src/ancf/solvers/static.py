@@ -58,8 +58,7 @@ class StaticProblem:
         F = self.system.forces(e)
         Fext = self.model.external_forces(e, self.lam)
         R = (F - Fext)[self.free]
-        with np.errstate(over="ignore", invalid="ignore"):  # an overflow fails the iteration (Newton)
-            return R, max(np.linalg.norm(Fext), np.linalg.norm(F), 1e-30)
+        return R, max(np.linalg.norm(Fext), np.linalg.norm(F), 1e-30)
 
     def linearize(self, e):
         self.system.linearize(e, self.terms(), self.border(e))
