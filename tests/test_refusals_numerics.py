@@ -187,6 +187,22 @@ def test_case_file_linear_analysis_writes_beam_theory_stresses(tmp_path, capsys)
     check_vtu_beam(tmp_path / "out" / "result.vtu", P)
 
 
+def test_modal_vtk_has_the_linearised_stresses_of_each_mode(tmp_path):
+    """A free plate's modes as VTK: a rigid-body shape, drawn at a tenth of the plate's size, is
+    stress-free (its Green strain, a rotation's quadratic part, gave ~E/200), and an elastic
+    mode's stress is D_0 E_lin of the drawn shape."""
+    case = tmp_path / "free.toml"
+    case.write_text(edit(BASE, ('type = "static"', 'type = "modal"\nmodes = 2'),
+                         ('[[constraints]]\nedge = "x0"\nfix = "all"\n', ""),
+                         ('[[loads]]\ntype = "point"\nnode = 2\nforce = [0, 0, -1]\n', "")))
+    assert main(["run", str(case), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    summary = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert summary["rigid_body_modes"] == 6
+    stress = [np.abs(meshio.read(tmp_path / "out" / "vtk" / f"modes_{k:05d}.vtu").point_data["pk2_stress"]).max()
+              for k in range(8)]
+    assert max(stress[:6]) < 1e-6 * min(stress[6:])
+
+
 # -- the battery: non-finite values, absurd step counts, singular matrices -----------------------
 BASE = """
 [geometry]
@@ -273,6 +289,12 @@ CASES = {
     "constraint value 1e200, Newton": (VALUE, None, "largest prescribed change 1e+200"),
     "force -1e308, linear": (edit(FORCE, LINEAR), None, "stresses of the linear solution are not finite"),
     "force -1e308, Newton": (FORCE, None, "largest load component 1e+308 N"),
+    "force -1e308, path": (edit(FORCE, ('type = "static"', 'type = "path"\ncontrol = "load"\nsteps = 2')), None,
+                           "the loads are far too large: their norm overflows (largest load component 1e+308 N"),
+    "force -1e308, dynamic": (edit(FORCE, ('type = "static"', 'type = "dynamic"\nt_end = 0.002\ndt = 1e-3')), None,
+                              "check the loads and prescribed values (largest load component 1e+308 N"),
+    "force -1e308, buckling": (edit(FORCE, ('type = "static"', 'type = "buckling"\nmodes = 2')), None,
+                               "K_sigma has non-finite entries"),
     "steps = 1000000000": (edit(BASE, ('type = "static"', 'type = "static"\nsteps = 1000000000')), None,
                            "[analysis] steps = 1000000000: a load step of 1/1000000000 of the load lies below"),
     "NaN tangent, linear": (edit(BASE, LINEAR), nan_tangent, "stiffness matrix has non-finite entries"),
@@ -322,21 +344,23 @@ def deadline(seconds):
 @pytest.mark.parametrize("name", CASES)
 def test_bad_case_fails_in_one_line_and_keeps_the_output(name, tmp_path, capsys, monkeypatch):
     text, patch, fragment = CASES[name]
+    out = tmp_path / "out"
+    good = tmp_path / "good.toml"
+    good.write_text(BASE)
+    assert main(["run", str(good), "--out", str(out), "--quiet"]) == 0  # an earlier output
+    before = {f: (out / f).read_bytes() for f in sorted(os.listdir(out))}
+    capsys.readouterr()
     if patch is not None:
         patch(monkeypatch)
     case = tmp_path / "bad.toml"
     case.write_text(text)
-    out = tmp_path / "out"
-    out.mkdir()
-    (out / "result.json").write_text('{"earlier": true}')
     with deadline(120):
         assert main(["run", str(case), "--out", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "error:" in err and fragment in err, err
     assert "Singular matrix" not in err and "use more load steps" not in err, err
-    assert sorted(os.listdir(out)) == ["result.json"]
-    assert json.loads((out / "result.json").read_text()) == {"earlier": True}
-    assert sorted(os.listdir(tmp_path)) == ["bad.toml", "out"]  # no staging folder left
+    assert {f: (out / f).read_bytes() for f in sorted(os.listdir(out))} == before
+    assert sorted(os.listdir(tmp_path)) == ["bad.toml", "good.toml", "out"]  # no staging folder left
 
 
 def plate(element="P48", order=(4, 4, 2)):

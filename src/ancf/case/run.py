@@ -259,7 +259,8 @@ def _modal(case, model, points, stage, progress, backend=None, note=None):
               for i in range(modal.shapes.shape[1])]
     if o["vtk"]:
         note(f"writing {len(shapes)} mode shapes as a VTK series: vtk/modes.pvd")
-        write_series(model, os.path.join(stage, "vtk"), "modes", np.arange(1, len(shapes) + 1), shapes)
+        # the modes of K_0 phi = omega^2 M phi: the linearised strain and stress of each scaled shape
+        write_series(model, os.path.join(stage, "vtk"), "modes", np.arange(1, len(shapes) + 1), shapes, linear=True)
     if o["plots"]:
         idx = list(range(modal.n_rigid, min(len(modal.omega), modal.n_rigid + 8)))
         note(f"drawing {len(idx)} modes: modes.png")
