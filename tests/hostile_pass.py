@@ -487,10 +487,11 @@ def cli_inputs():
         if opt in argv:
             i = argv.index(opt)
             del argv[i:i + 2]
-        return argv[:1] + [opt, *value] + argv[1:]
+        return argv + [opt, *value]
 
-    rows = [(swap(modes, "--E", "nan"), "--E"), (swap(modes, "--E", "-1"), "--E"), (swap(modes, "--nu", "0.5"), "--nu"),
-            (swap(modes, "--thickness", "1e-300"), "--thickness"), (swap(modes, "-k", "0"), "-k"), (swap(modes, "--nx", "0"), "--nx"),
+    rows = [(swap(modes, "--E", "nan"), "--E"), (swap(modes, "--E", "-1"), "--E"),
+            (swap(modes, "--nu", "0.5"), "--nu"), (swap(modes, "--thickness", "1e-300"), "--thickness"),
+            (swap(modes, "-k", "0"), "-k"), (swap(modes, "--nx", "0"), "--nx"),
             (swap(modes, "--element", "P99"), "P99"),
             (swap(pend, "--dt", "0"), "--dt"), (swap(pend, "--dt", "-0.001"), "--dt"),
             (swap(pend, "--t-end", "-1"), "--t-end"), (swap(pend, "--t-end", "nan"), "--t-end"),
@@ -503,9 +504,9 @@ def cli_inputs():
             (["run", "missing.toml", "--out", "out", "--quiet"], "missing.toml"),
             (["run", "sub", "--out", "out", "--quiet"], "sub"),
             (["nonsense"], "nonsense")]
-    out = [Input(" ".join(argv[:1] + [a for a in argv[1:] if a != "--quiet"])[:70], HEADINGS[5], "options", kind="cli",
+    out = [Input(" ".join(a for a in argv if a != "--quiet"), HEADINGS[5], "options", kind="cli",
                  argv=argv, case=base("static"), files={"sub/keep.txt": USER_NOTE}, must=[must],
-                 quick=" ".join(argv[:3]) in ("modes --E nan", "example --dt 0"))
+                 quick=" ".join(argv[-2:]) in ("--E nan", "--dt 0"))
            for argv, must in rows]
     out.append(Input("modes -k 6 (one element)", HEADINGS[6], "controls", kind="cli", expect="ok", argv=modes,
                      out="none"))
@@ -613,8 +614,8 @@ print("SILENT: the resume ran (energy balance error "
 
 
 def api(name, heading, item, body, must=(), expect="refused", quick=False):
-    return Input(name, heading, item, kind="api", code=API_PRELUDE.replace("{body}", textwrap.indent(body.strip(), "    ")),
-                 expect=expect, must=list(must), out="none", quick=quick)
+    code = API_PRELUDE.replace("{body}", textwrap.indent(body.strip(), "    "))
+    return Input(name, heading, item, kind="api", code=code, expect=expect, must=list(must), out="none", quick=quick)
 
 
 def api_inputs():
@@ -723,8 +724,8 @@ def _linear_stresses(frac):
 
 def measurement_inputs():
     return [Input(f"linear = true, S_xx vs beam theory at L/{frac}", SILENT, "linear analyses report stresses from "
-                  "the full Green strain", "static", expect="ok", case=_strip_case(frac)[0], post=_linear_stresses(frac),
-                  quick=frac == 350) for frac in (350, 175)]
+                  "the full Green strain", "static", expect="ok", case=_strip_case(frac)[0],
+                  post=_linear_stresses(frac), quick=frac == 350) for frac in (350, 175)]
 
 
 # -- valid controls ---------------------------------------------------------------------------------
@@ -864,8 +865,8 @@ def prepare(inp, folder, templates):
 
 
 def child_env():
-    env = dict(os.environ, PYTHONPATH=SRC, ANCF_COMPILE_NOTICE="0", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1",
-               OPENBLAS_NUM_THREADS="1", MPLBACKEND="Agg")
+    env = dict(os.environ, PYTHONPATH=SRC, ANCF_COMPILE_NOTICE="0", NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1",
+               MKL_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MPLBACKEND="Agg")
     env.pop("PYTHONWARNINGS", None)  # the warnings a user sees by default
     env.pop("PYTHONSTARTUP", None)
     return env
@@ -987,7 +988,9 @@ def classify(inp, folder, rc, out, err, before, after, owned):
     if rc != want:
         return "traceback", f"exit status {rc} (not {want}): {_last(err)}", ""
     if len(lines) != 1:
-        return "traceback", f"{len(lines)} stderr lines, the last: {_last(err)}", ""
+        return "traceback", f"{len(lines)} stderr lines: {lines[0].strip()} ... {_last(err)}", ""
+    if inp.kind == "api":  # files the script writes itself (a checkpoint) are no debris
+        after = {p: v for p, v in after.items() if p in before}
     if after != before:
         diff = sorted(p for p in set(before) | set(after) if before.get(p) != after.get(p))
         return "debris", f"{diff[0]} {'left' if diff[0] not in before else 'changed'}; {lines[0]}", ""
@@ -1059,7 +1062,8 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="a subset of about 40 inputs")
     p.add_argument("--json", metavar="PATH", help="write every result as JSON")
-    p.add_argument("--only", metavar="TEXT", help="only inputs whose name contains TEXT")
+    p.add_argument("--only", metavar="TEXT", help="only inputs whose name, kind, analysis, heading or item contain "
+                   "TEXT")
     p.add_argument("--list", action="store_true", help="list the inputs and stop")
     p.add_argument("--keep", action="store_true", help="keep the temporary folder")
     args = p.parse_args(argv)
@@ -1067,7 +1071,8 @@ def main(argv=None):
     if args.quick:
         inputs = [i for i in inputs if i.quick]
     if args.only:
-        inputs = [i for i in inputs if args.only.lower() in i.name.lower()]
+        inputs = [i for i in inputs if args.only.lower() in " | ".join((i.name, i.kind, i.analysis, i.heading,
+                                                                         i.item)).lower()]
     if args.list:
         for n, i in enumerate(inputs):
             print(f"{n:3d} {i.heading[:14]:<14} {i.analysis:<9} {i.kind:<6} {i.expect:<7} {i.name}")
