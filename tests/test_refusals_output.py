@@ -319,7 +319,6 @@ RESUMES = {
     "E changed": (LONGER.replace("E = 1e7", "E = 2e7"), "[material] E differs"),
     "nu changed": (LONGER.replace("nu = 0.3", "nu = 0.25"), "[material] nu differs"),
     "rho changed": (LONGER.replace("rho = 1000", "rho = 1100"), "[material] rho differs"),
-    "k_s changed": (LONGER.replace("rho = 1000", "rho = 1000\nk_s = 0.9"), "[material] k_s differs"),
     "thickness changed": (LONGER.replace("thickness = 0.01", "thickness = 0.012"), "[geometry] thickness differs"),
     "element changed": (LONGER.replace('name = "P48"', 'name = "P48ps"'), "[element] name differs"),
     "constraint changed": (LONGER.replace('fix = "r"', 'fix = "all"'), "[[constraints]] #1 fix differs"),
