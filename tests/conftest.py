@@ -19,11 +19,44 @@ import ancf  # noqa: E402
 
 STEEL = dict(E=2.1e11, nu=0.3, rho=7850.0)
 
+#: a small static case file (2 x 1 clamped plate, a point force) that case and CLI tests vary
+SMALL_STATIC = """
+[geometry]
+type = "rectangle"
+lx = 1.0
+ly = 0.5
+nx = 2
+ny = 1
+thickness = 0.01
+[material]
+E = 1e9
+nu = 0.3
+rho = 1000
+[[constraints]]
+edge = "x0"
+fix = "all"
+[[loads]]
+type = "point"
+node = 2
+force = [0, 0, -1]
+[analysis]
+type = "static"
+"""
+
 
 @pytest.fixture(params=ancf.element_names())
 def element(request):
     """Every registered element variant."""
     return request.param
+
+
+def one_error(capsys, *needles):
+    """The one stderr line of a refused command, holding every needle."""
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "error:" in err, err
+    for n in needles:
+        assert n in err, err
+    return err
 
 
 def random_deformation(model, scale=0.1, seed=0):

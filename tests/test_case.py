@@ -8,29 +8,9 @@ import pytest
 
 from ancf.case import load_case, run_case, validate
 from ancf.cli.main import main
+from conftest import SMALL_STATIC
 
-BASE = """
-[geometry]
-type = "rectangle"
-lx = 1.0
-ly = 0.5
-nx = 2
-ny = 1
-thickness = 0.01
-[material]
-E = 1e9
-nu = 0.3
-rho = 1000
-[[constraints]]
-edge = "x0"
-fix = "all"
-[[loads]]
-type = "point"
-node = 2
-force = [0, 0, -1]
-[analysis]
-type = "static"
-"""
+BASE = SMALL_STATIC
 
 
 MALFORMED = {

@@ -13,33 +13,11 @@ import numpy as np
 import pytest
 
 from ancf.cli.main import main
+from conftest import SMALL_STATIC, one_error
 
 ROOT = os.path.join(os.path.dirname(__file__), "..")
 
-STATIC = """
-title = "static"
-[geometry]
-type = "rectangle"
-lx = 1.0
-ly = 0.5
-nx = 2
-ny = 1
-thickness = 0.01
-[material]
-E = 1e9
-nu = 0.3
-rho = 1000
-[[constraints]]
-edge = "x0"
-fix = "all"
-[[loads]]
-type = "point"
-node = 2
-force = [0, 0, -1]
-[analysis]
-type = "static"
-steps = 2
-"""
+STATIC = '\ntitle = "static"' + SMALL_STATIC + "steps = 2\n"
 
 MODAL = STATIC.replace('type = "static"\nsteps = 2', 'type = "modal"\nmodes = 2').replace(
     '[[loads]]\ntype = "point"\nnode = 2\nforce = [0, 0, -1]\n', "")
@@ -77,14 +55,6 @@ def write(tmp_path, name, text, encoding="utf-8"):
     path = tmp_path / name
     path.write_bytes(text.encode(encoding) if isinstance(text, str) else text)
     return str(path)
-
-
-def one_error(capsys, *needles):
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "error:" in err, err
-    for n in needles:
-        assert n in err, err
-    return err
 
 
 # -- one-line errors -------------------------------------------------------------------

@@ -10,29 +10,9 @@ import pytest
 import ancf
 from ancf.case.predicate import _FUNCS, compile_predicate
 from ancf.cli.main import main
+from conftest import SMALL_STATIC
 
-PLATE = """
-[geometry]
-type = "rectangle"
-lx = 1.0
-ly = 0.5
-nx = 2
-ny = 1
-thickness = 0.01
-[material]
-E = 1e9
-nu = 0.3
-rho = 1000
-[[constraints]]
-edge = "x0"
-fix = "all"
-[[loads]]
-type = "point"
-node = 2
-force = [0, 0, -1]
-[analysis]
-type = "static"
-"""
+PLATE = SMALL_STATIC
 
 MECHANISM = """
 [geometry]

@@ -21,6 +21,7 @@ from ancf.cli.main import main
 from ancf.elements.bound import ElementSet
 from ancf.io.vtk import write_vtu
 from ancf.solvers.linear import available_solvers, factorize
+from conftest import SMALL_STATIC
 
 # -- linear analyses: stresses of the linearised strain ------------------------------------------
 L, B, H, E = 1.0, 0.1, 0.01, 2.1e11
@@ -204,28 +205,7 @@ def test_modal_vtk_has_the_linearised_stresses_of_each_mode(tmp_path):
 
 
 # -- the battery: non-finite values, absurd step counts, singular matrices -----------------------
-BASE = """
-[geometry]
-type = "rectangle"
-lx = 1.0
-ly = 0.5
-nx = 2
-ny = 1
-thickness = 0.01
-[material]
-E = 1e9
-nu = 0.3
-rho = 1000
-[[constraints]]
-edge = "x0"
-fix = "all"
-[[loads]]
-type = "point"
-node = 2
-force = [0, 0, -1]
-[analysis]
-type = "static"
-"""
+BASE = SMALL_STATIC
 
 VALUE = BASE.replace('fix = "all"', 'fix = "all"\n[[constraints]]\nnodes = [2]\nfix = "r3"\nvalue = 1e200')
 FORCE = BASE.replace("force = [0, 0, -1]", "force = [0, 0, -1e308]")

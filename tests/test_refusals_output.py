@@ -16,33 +16,11 @@ import numpy as np
 import pytest
 
 from ancf.cli.main import main
+from conftest import SMALL_STATIC, one_error
 
 ROOT = os.path.join(os.path.dirname(__file__), "..")
 
-STATIC = """
-title = "static"
-[geometry]
-type = "rectangle"
-lx = 1.0
-ly = 0.5
-nx = 2
-ny = 1
-thickness = 0.01
-[material]
-E = 1e9
-nu = 0.3
-rho = 1000
-[[constraints]]
-edge = "x0"
-fix = "all"
-[[loads]]
-type = "point"
-node = 2
-force = [0, 0, -1]
-[analysis]
-type = "static"
-steps = 2
-"""
+STATIC = '\ntitle = "static"' + SMALL_STATIC + "steps = 2\n"
 
 
 def write(folder, name, text):
@@ -50,14 +28,6 @@ def write(folder, name, text):
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(text if isinstance(text, bytes) else text.encode())
     return str(path)
-
-
-def one_error(capsys, *needles):
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "error:" in err, err
-    for n in needles:
-        assert n in err, err
-    return err
 
 
 def snapshot(folder):
