@@ -265,8 +265,8 @@ def zero_enhanced_modes(monkeypatch):
 
 #: case files: (text, patch or None, fragment of the one-line message)
 CASES = {
-    "constraint value 1e200, linear": (edit(VALUE, LINEAR), None, "far too large"),
-    "constraint value 1e200, Newton": (VALUE, None, "largest prescribed change 1e+200"),
+    "constraint value 1e200, linear": (edit(VALUE, LINEAR), None, "more than 1e+06 times the plate's size"),
+    "constraint value 1e200, Newton": (VALUE, None, "[[constraints]] #2: fix: a prescribed value 1e+200 away"),
     "force -1e308, linear": (edit(FORCE, LINEAR), None, "stresses of the linear solution are not finite"),
     "force -1e308, Newton": (FORCE, None, "largest load component 1e+308 N"),
     "force -1e308, path": (edit(FORCE, ('type = "static"', 'type = "path"\ncontrol = "load"\nsteps = 2')), None,
@@ -386,6 +386,8 @@ API = {
                                   ancf.SolverError, "VTK output: non-finite positions"),
     "force -1e308, linear": (lambda: plate().add_point_force(5, (0, 0, -1e308)).solve_static(linear=True), None,
                              ancf.SolverError, "far too large (largest load component 1e+308 N"),
+    "a prescribed value 1e200": (lambda: plate().fix([5], ["r3"], 1e200), None, ancf.ConstraintError,
+                                 "more than 1e+06 times the plate's size"),
     "steps = 10**9": (lambda: plate().solve_static(steps=10**9), None, ancf.InputError,
                       "use at most 100000000 steps"),
     "steps = 101 with rtol = 0.01": (lambda: plate().solve_static(steps=101, rtol=0.01), None, ancf.InputError,

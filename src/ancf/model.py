@@ -24,6 +24,10 @@ def _rule(name, order):
     return rule
 
 
+#: a prescribed coordinate may move at most this many plate sizes (gradients: this much)
+MAX_PRESCRIBED_CHANGE = 1e6
+
+
 class Model:
     """A plate model ready to solve.
 
@@ -153,6 +157,12 @@ class Model:
                                    len(coordinate_offsets(names)))).ravel()
             if not np.all(np.isfinite(vals)):
                 raise ConstraintError("fix: prescribed values must be finite")
+            change = float(np.abs(vals - self.e0[dofs]).max(initial=0.0))
+            limit = MAX_PRESCRIBED_CHANGE * max(float(np.ptp(self.mesh.nodes, axis=0).max()), 1.0)
+            if change > limit:
+                raise ConstraintError(f"fix: a prescribed value {change:.3g} away from its initial value is more "
+                                      f"than {MAX_PRESCRIBED_CHANGE:.0e} times the plate's size (or, for a "
+                                      "gradient, than 1e6): check the values")
         for d, v in zip(dofs.tolist(), vals.tolist()):
             old = self._fixed.get(d)
             if old is not None and old != v:
