@@ -58,6 +58,13 @@ BOWTIE = ('type = "rectangle"\nlx = 1.0\nly = 0.5\nnx = 2\nny = 1',
 
 #: (name, base text, [(old, new), ...], a fragment of the one-line message)
 CASES = [
+    # a mechanism where only a plate fits
+    ("mechanism, path", MECHANISM, [('[analysis]\ntype = "dynamic"\nt_end = 0.02\ndt = 0.005',
+                                   '[[loads]]\ntype = "gravity"\n[analysis]\ntype = "path"')],
+     "path following and buckling take a plate without bodies"),
+    ("mechanism, buckling", MECHANISM, [('[analysis]\ntype = "dynamic"\nt_end = 0.02\ndt = 0.005',
+                                   '[[loads]]\ntype = "gravity"\n[analysis]\ntype = "buckling"')],
+     "path following and buckling take a plate without bodies"),
     # where expressions
     ("where sqrt with out=", PLATE, [('edge = "x0"', 'where = "sqrt(x, y) < 1e-9"')],
      "where = 'sqrt(x, y) < 1e-9': sqrt() takes 1 argument, got 2"),
