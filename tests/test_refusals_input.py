@@ -58,6 +58,9 @@ BOWTIE = ('type = "rectangle"\nlx = 1.0\nly = 0.5\nnx = 2\nny = 1',
 
 #: (name, base text, [(old, new), ...], a fragment of the one-line message)
 CASES = [
+    # more modes than coordinates
+    ("modes 1e9, modal", PLATE, [('type = "static"', 'type = "modal"\nmodes = 1000000000')],
+     "[analysis] modes = 1000000000: the model has"),
     # a mechanism where only a plate fits
     ("mechanism, path", MECHANISM, [('[analysis]\ntype = "dynamic"\nt_end = 0.02\ndt = 0.005',
                                    '[[loads]]\ntype = "gravity"\n[analysis]\ntype = "path"')],

@@ -88,6 +88,9 @@ def run_case(case, out, progress=None, backend=None, petsc_solver="auto", resume
     t0 = time.perf_counter()
     model, points = build_model(case, check_memory=check_memory, model_memory=backend != "petsc")
     t_build = time.perf_counter() - t0
+    if kind in ("modal", "buckling") and a["modes"] > model.n_dof:
+        raise CaseError(f"{src}: [analysis] modes = {a['modes']}: the model has {model.n_dof} coordinates, so at "
+                        f"most {model.n_dof} modes")
     if kind in _STABILITY and model.multibody:
         raise CaseError(f"{src}: [analysis] type = {kind!r}: path following and buckling take a plate without "
                         "bodies, joints or springs; use a static analysis with load steps for the mechanism")
