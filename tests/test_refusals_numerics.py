@@ -142,7 +142,7 @@ def test_vtk_of_a_linear_result_carries_the_linear_stresses(tmp_path):
     from ancf.io.vtk import write_series
     write_series(model, tmp_path / "series", "s", [1.0], [result.e], linear=True)
     check_vtu_beam(tmp_path / "series" / "s_00000.vtu", P)
-    write_vtu(model, tmp_path / "green.vtu", result.e)  # the Green strain's: not beam theory at L/35
+    write_vtu(model, tmp_path / "green.vtu", np.asarray(result.e))  # a plain array: the Green strain's, not beam theory at L/35
     x, face, sxx = vtu_faces(tmp_path / "green.vtu")
     inner = (x > 0.2) & (x < 0.8) & np.isclose((x * 16) % 1.0, 0.5, atol=1e-9) & (face == 0)
     assert np.abs(sxx[inner] / beam_stress(P, x[inner]) + 1.0).max() > 0.1
@@ -438,3 +438,22 @@ def test_a_nan_matrix_never_reaches_pardiso_in_a_fresh_process(tmp_path):
         assert run.returncode == 2, run.stderr
         assert run.stderr.count("\n") == 1 and "stiffness matrix has non-finite entries" in run.stderr, run.stderr
         assert not out.exists()
+
+
+def test_evaluate_on_the_bare_coordinates_of_a_linear_result_gives_the_linear_stress():
+    """postprocess.evaluate(model, result.e, ...) as the user guide writes it: the e of a linear
+    result says it is linear (LinearState), so S_xx at the centre of the last element of a
+    cantilever is the beam theory's -/+ 6 M / (b H^2) on the two faces at both load levels,
+    not the Green strain's spurious stretch."""
+    L, b, H, E = 1.0, 0.1, 0.01, 2.1e11
+    mesh = ancf.rectangle(L, b, 8, 1, H)
+    for frac in (350, 175):
+        P = 3 * E * (b * H ** 3 / 12) * (L / frac) / L ** 3
+        m = ancf.Model(mesh, ancf.Material(E, 0.0))
+        m.fix(mesh.edge("x0"), "all")
+        m.add_edge_load(mesh.edge("x1"), (0.0, 0.0, -P / b))
+        r = m.solve_static(linear=True)
+        S = ancf.postprocess.evaluate(m, r.e, 7, 0.0, 0.0, [-1.0, 1.0])["stress"][:, 0]
+        np.testing.assert_allclose(S / (6 * P * (L - 7.5 / 8 * L) / (b * H ** 2)), [-1.0, 1.0], atol=0.02)
+        green = ancf.postprocess.evaluate(m, np.asarray(r.e), 7, 0.0, 0.0, [-1.0, 1.0])["stress"][:, 0]
+        assert not np.allclose(green, S, rtol=0.1)  # the plain array is taken as a nonlinear state

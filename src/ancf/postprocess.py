@@ -119,10 +119,11 @@ def evaluate(model, e, element, xi, eta, zeta=0.0, linear=None):
 
     ``e``: a configuration (n_dof,) or a result with ``e`` (a StaticResult); ``linear``: the
     linearised strain E_lin = dE/de|_e0 . (e - e0) and S = D_0 E_lin of a linear analysis
-    instead of the Green strain (default: the result's ``linear``, else False).
+    instead of the Green strain (default: True for a linear result and for its ``e``, a
+    :class:`~ancf.results.LinearState`, else False).
     Returns a dict of arrays of shape (n, 3), (n, 3), (n, 6), (n, 6), (n,) for von Mises.
     """
-    if linear is None:
+    if linear is None:  # a linear result, or its coordinates (LinearState)
         linear = bool(getattr(e, "linear", False))
     e = getattr(e, "e", e)
     xi, eta, zeta = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, dtype=float)) for a in (xi, eta, zeta)))

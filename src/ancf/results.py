@@ -8,6 +8,19 @@ import numpy as np
 CHECKPOINT_ERRORS = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, zlib.error)
 
 
+class LinearState(np.ndarray):
+    """The coordinates e of a linear analysis: an ndarray that says ``linear = True``, so that
+    ``ancf.postprocess.evaluate(model, result.e, ...)`` and the VTK writers report the
+    linearised strain and stress of such a state even when given the bare array."""
+
+    linear = True
+
+
+def is_linear(e):
+    """True for the coordinates (or result) of a linear analysis."""
+    return bool(getattr(e, "linear", False))
+
+
 class StaticResult:
     """Static state: coordinates ``e`` (n_dof,), the load factors reached, the Newton history
     (one entry per attempted step: load factor, residuals, converged), ``converged`` (False
@@ -19,7 +32,7 @@ class StaticResult:
     def __init__(self, model, e, history, load_factors, converged, seconds, counters=None, linear=False):
         self.model = model
         self.linear = bool(linear)
-        self.e = e
+        self.e = np.asarray(e).view(LinearState) if self.linear else e
         self.history = history
         self.load_factors = load_factors
         self.converged = converged

@@ -88,10 +88,12 @@ class SurfaceGrid:
         return pts, data
 
 
-def write_vtu(model, path, e, refine=4, grid=None, point_data=None, linear=False):
+def write_vtu(model, path, e, refine=4, grid=None, point_data=None, linear=None):
     """One .vtu file of configuration e (atomically); ``linear``: the linearised strain and
-    stress of a linear analysis."""
+    stress of a linear analysis (default: True for the ``e`` of a linear result)."""
     import meshio
+    if linear is None:  # the coordinates of a linear result say so (LinearState)
+        linear = bool(getattr(e, "linear", False))
     grid = grid or SurfaceGrid(model, refine)
     pts, data = grid.fields(e, linear)
     data.update(point_data or {})
@@ -100,7 +102,7 @@ def write_vtu(model, path, e, refine=4, grid=None, point_data=None, linear=False
         meshio.write(tmp, mesh, file_format="vtu")
 
 
-def write_series(model, folder, name, times, es, refine=4, linear=False):
+def write_series(model, folder, name, times, es, refine=4, linear=None):
     """One .vtu per time (or step, or mode) and a .pvd collection; returns the .pvd path
     (``linear``: linearised strains and stresses)."""
     os.makedirs(folder, exist_ok=True)
