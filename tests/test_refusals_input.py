@@ -58,6 +58,9 @@ BOWTIE = ('type = "rectangle"\nlx = 1.0\nly = 0.5\nnx = 2\nny = 1',
 
 #: (name, base text, [(old, new), ...], a fragment of the one-line message)
 CASES = [
+    # a path whose steps cannot reach its target
+    ("path steps 1e9", PLATE, [('type = "static"', 'type = "path"\ncontrol = "load"\nsteps = 1000000000')],
+     "[analysis] steps = 1000000000: more than max_steps = 200"),
     # more modes than coordinates
     ("modes 1e9, modal", PLATE, [('type = "static"', 'type = "modal"\nmodes = 1000000000')],
      "[analysis] modes = 1000000000: the model has"),

@@ -436,6 +436,9 @@ def _check_stability(c, a):
             c.fail(f"[analysis] {key} = {a[key]}", "must be >= 1")
     if a["type"] == "buckling":
         return
+    if a["steps"] > a["max_steps"]:
+        c.fail(f"[analysis] steps = {a['steps']}", f"more than max_steps = {a['max_steps']}: no step is larger than "
+               "1/steps of the target, so the path could not reach it")
     from ..constraints import NAMES
     if a["coordinate"] not in NAMES:
         c.fail(f"[analysis] coordinate = {a['coordinate']!r}", f"expected one of {' '.join(NAMES)}")

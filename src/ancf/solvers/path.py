@@ -222,6 +222,9 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
         raise InputError(f"constraint = {constraint!r}: expected one of {', '.join(CONSTRAINTS)}")
     steps = check_positive_int("steps", steps)
     max_steps = check_positive_int("max_steps", max_steps)
+    if steps > max_steps:  # no step exceeds 1/steps of the target: it could not be reached
+        raise InputError(f"steps = {steps} > max_steps = {max_steps}: no step is larger than 1/steps of the target, "
+                         "so the path could not reach it; use fewer steps or more max_steps")
     dof = _coordinate(model, node, coordinate)
     if control == "displacement":
         if dof is None or displacement is None:
