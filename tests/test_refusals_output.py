@@ -495,3 +495,26 @@ def test_the_package_still_offers_every_public_name():
     assert isinstance(ancf.Model(ancf.rectangle(1, 1, 1, 1, 0.01), ancf.Material(1e9, 0.3)), ancf.Model)
     with pytest.raises(AttributeError, match="no attribute 'Modell'"):
         ancf.Modell
+
+
+def test_an_interrupt_wrapped_by_another_exception_gives_one_line(monkeypatch, capsys):
+    """A Ctrl-C that lands in a class body's __set_name__ during an import reaches the entry point
+    as a RuntimeError caused by KeyboardInterrupt (seen in 1 of 10 runs at 0.2 s): still one line
+    and exit 130; any other RuntimeError is not taken for an interrupt."""
+    import types
+    import ancf.cli.main as cli
+
+    def run(exc):
+        def func(args):
+            raise exc
+        parser = types.SimpleNamespace(parse_args=lambda argv: types.SimpleNamespace(command="run", func=func))
+        monkeypatch.setattr(cli, "build_parser", lambda: parser)
+        return cli.main([])
+
+    wrapped = RuntimeError("Error calling __set_name__ on 'cached_property' instance")
+    wrapped.__cause__ = KeyboardInterrupt()
+    assert run(wrapped) == 130
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "interrupted by SIGINT" in err, err
+    with pytest.raises(RuntimeError, match="unrelated"):
+        run(RuntimeError("unrelated"))

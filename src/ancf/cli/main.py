@@ -319,6 +319,25 @@ def build_parser():
     return parser
 
 
+def _interrupt_in(exc):
+    """The Interrupted / KeyboardInterrupt that caused ``exc`` (its cause or context chain), or None."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, (Interrupted, KeyboardInterrupt)):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+def _interrupted(prog, exc):
+    """One line for an interrupt; the exit status 128 + the signal number."""
+    signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
+    name = signal.Signals(signum).name
+    print(f"{prog}: interrupted by {name}; nothing new written, earlier outputs kept", file=sys.stderr)
+    return 128 + signum
+
+
 def main(argv=None):
     """The ``ancf`` command. SIGINT and SIGTERM are handled from the first line on (the
     package and the studies are imported here, under the handler, not before): one line and
@@ -341,11 +360,13 @@ def main(argv=None):
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"{prog}: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
+    except Exception as exc:  # an interrupt that another exception wraps (e.g. raised in __set_name__)
+        inner = _interrupt_in(exc)
+        if inner is None:
+            raise
+        return _interrupted(prog, inner)
     except (Interrupted, KeyboardInterrupt) as exc:
-        signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
-        name = signal.Signals(signum).name
-        print(f"{prog}: interrupted by {name}; nothing new written, earlier outputs kept", file=sys.stderr)
-        return 128 + signum
+        return _interrupted(prog, exc)
     finally:
         for sig, h in handlers.items():
             signal.signal(sig, h)
