@@ -147,8 +147,9 @@ def test_end_moment_tangent_matches_central_differences():
 
 
 def test_compiled_kernel_equals_the_numpy_reference(element, monkeypatch):
-    """Forces, tangent, energy, stresses and discrete-gradient forces of the compiled staged
-    kernel and of the NumPy integration stage, on a deformed distorted patch."""
+    """Forces, tangent, energy, forces alone (no dE formed in the compiled kernel), stresses and
+    discrete-gradient forces of the compiled staged kernel and of the NumPy integration stage,
+    on a deformed distorted patch."""
     from ancf import kernels
     if not kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")
@@ -160,7 +161,8 @@ def test_compiled_kernel_equals_the_numpy_reference(element, monkeypatch):
     for compiled in (True, False):
         monkeypatch.setattr(kernels, "COMPILED", compiled)
         assert s.kernel == ("compiled" if compiled else "numpy")
-        out[compiled] = s.response(e_el, True) + s.stresses(e_el) + (s.algorithmic_forces(e_el, e2_el),)
+        out[compiled] = (s.response(e_el, True) + s.response(e_el, False)[::2] + s.stresses(e_el)
+                         + (s.algorithmic_forces(e_el, e2_el),))
     for a, b in zip(out[True], out[False]):
         assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max()
 

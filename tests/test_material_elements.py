@@ -68,7 +68,7 @@ def test_compiled_kernel_equals_numpy_for_every_law(element, name, monkeypatch):
     out = {}
     for compiled in (True, False):
         monkeypatch.setattr(kernels, "COMPILED", compiled)
-        out[compiled] = s.response(ea, True) + s.stresses(ea) + (s.algorithmic_forces(ea, eb),)
+        out[compiled] = s.response(ea, True) + s.response(ea, False)[::2] + s.stresses(ea) + (s.algorithmic_forces(ea, eb),)
     for a, b in zip(out[True], out[False]):
         assert np.abs(a - b).max() <= 1e-11 * np.abs(b).max()
 

@@ -206,7 +206,7 @@ def _element(d, el, u, ws):
 
 
 @nb.njit(inline="always")
-def _point(d, el, q, u, ws, E, dE):
+def _point(d, el, q, u, ws, E, dE, full):
     npt, nt = d.N.shape[0], d.Bta.shape[1]
     o = _offsets(npt, nt)
     p = d.pidx[q]
@@ -217,6 +217,8 @@ def _point(d, el, q, u, ws, E, dE):
         dl = ws[D0 + A] + z * ws[D1 + A]
         for I in range(6):
             E[I] += c[el, q, A, I] * dl
+    if not full:
+        return
     for A in range(6):
         for m in range(48):
             dd = ws[V0 + 48 * A + m] + z * ws[V1 + 48 * A + m]
@@ -237,6 +239,24 @@ def _geometric_point(d, el, q, S_w, ws, Kg):
             s += S_w[I] * d.c[el, q, A, I]
         ws[o[11] + 6 * p + A] += s
         ws[o[12] + 6 * p + A] += z * s
+
+
+@nb.njit(inline="always")
+def _force_element(d, el, ws, f):
+    """f += sum_p (s_p . V0[p] + s_z,p . V1[p]), the covariant stresses gathered by
+    ``geometric_point`` (which serves as ``force_point``)."""
+    npt, nt = d.N.shape[0], d.Bta.shape[1]
+    o = _offsets(npt, nt)
+    for p in range(npt):
+        sp, sz, V0, V1 = o[11] + 6 * p, o[12] + 6 * p, o[9] + 288 * p, o[10] + 288 * p
+        for A in range(6):
+            a0, a1 = ws[sp + A], ws[sz + A]
+            if a0 != 0.0:
+                for m in range(48):
+                    f[el, m] += a0 * ws[V0 + 48 * A + m]
+            if a1 != 0.0:
+                for m in range(48):
+                    f[el, m] += a1 * ws[V1 + 48 * A + m]
 
 
 @nb.njit(inline="always")
@@ -324,6 +344,8 @@ def _geometric_element(d, el, ws, Kg, K):
 
 
 register_stage(DirectorStage, lambda d, nq: _workspace(d, nq), lambda d, el, u, ws: _element(d, el, u, ws),
-               lambda d, el, q, u, ws, E, dE: _point(d, el, q, u, ws, E, dE),
+               lambda d, el, q, u, ws, E, dE, full: _point(d, el, q, u, ws, E, dE, full),
+               lambda d, el, q, S_w, ws, f: _geometric_point(d, el, q, S_w, ws, None),
+               lambda d, el, ws, f: _force_element(d, el, ws, f),
                lambda d, el, q, S_w, ws, Kg: _geometric_point(d, el, q, S_w, ws, Kg),
                lambda d, el, ws, Kg, K: _geometric_element(d, el, ws, Kg, K))

@@ -21,8 +21,8 @@ from ..elements.bound import MAXIT, TOL
 from .green_numba import FMA, finish_tangent
 from .laws_numba import SCRATCH, discrete_gradient, law_point
 from .notice import announce
-from .stages import (stage_element, stage_geometric_element, stage_geometric_point, stage_point,
-                     stage_workspace)
+from .stages import (stage_element, stage_force_element, stage_force_point, stage_geometric_element,
+                     stage_geometric_point, stage_point, stage_workspace)
 
 
 # numba's pedantic SSA check flags the inlined stage functions while compiling; harmless
@@ -39,11 +39,27 @@ def _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3):
 
 
 @nb.njit(inline="always")
-def _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE):
-    stage_point(s0, el, q, u, w0, E, dE)
-    stage_point(s1, el, q, u, w1, E, dE)
-    stage_point(s2, el, q, u, w2, E, dE)
-    stage_point(s3, el, q, u, w3, E, dE)
+def _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE, full):
+    stage_point(s0, el, q, u, w0, E, dE, full)
+    stage_point(s1, el, q, u, w1, E, dE, full)
+    stage_point(s2, el, q, u, w2, E, dE, full)
+    stage_point(s3, el, q, u, w3, E, dE, full)
+
+
+@nb.njit(inline="always")
+def _force_point(s0, s1, s2, s3, el, q, S_w, w0, w1, w2, w3, f):
+    stage_force_point(s0, el, q, S_w, w0, f)
+    stage_force_point(s1, el, q, S_w, w1, f)
+    stage_force_point(s2, el, q, S_w, w2, f)
+    stage_force_point(s3, el, q, S_w, w3, f)
+
+
+@nb.njit(inline="always")
+def _force_element(s0, s1, s2, s3, el, w0, w1, w2, w3, f):
+    stage_force_element(s0, el, w0, f)
+    stage_force_element(s1, el, w1, f)
+    stage_force_element(s2, el, w2, f)
+    stage_force_element(s3, el, w3, f)
 
 
 @nb.njit(inline="always")
@@ -179,8 +195,10 @@ def _integrate_point(el, q, E, dE, dV, index, code, Dt, P, tangent, f, K, W, S, 
 
 @nb.njit(parallel=True, fastmath=FMA, cache=True)
 def _response(s0, s1, s2, s3, u, dV, index, code, Dt, P, tangent, f, K, W):
-    """Without enhanced modes (a separate kernel: the enhanced path in the same loop halves the
-    speed of this one, measured)."""
+    """Forces and tangent without enhanced modes (a separate kernel: the enhanced path in the same
+    loop halves the speed of this one, measured). Forces alone come from :func:`_stresses`; the
+    flag ``tangent`` stays (always True): without it numba's code for this loop runs 2x slower
+    (measured)."""
     ne, nq = dV.shape
     for ie in nb.prange(ne):
         el = ie  # stages inline with a parameter named el: keep the loop index apart
@@ -197,7 +215,7 @@ def _response(s0, s1, s2, s3, u, dV, index, code, Dt, P, tangent, f, K, W):
         L = np.empty(SCRATCH)
         Kg = np.zeros((16, 16))
         for q in range(nq):
-            _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
+            _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE, tangent)
             _integrate_point(el, q, E, dE, dV, index, code, Dt, P, tangent, f, K, W, S, C, CA, L)
             if tangent:
                 _geometric_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, Kg)
@@ -216,22 +234,22 @@ def _twins(element):
 
 
 @nb.njit(parallel=True, fastmath=FMA, cache=True)
-def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
+def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, f, K, W, status):
     """With enhanced modes Gamma (q, 6, n_a): all strains first, the parameters condensed, then
     the sums with the enhanced strain and the static condensation of the tangent."""
     for ie in nb.prange(dV.shape[0]):
-        _enhanced_inline(s0, s1, s2, s3, ie, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status)
+        _enhanced_inline(s0, s1, s2, s3, ie, u, dV, index, code, Dt, P, Gam, f, K, W, status)
 
 
 @nb.njit(fastmath=FMA, cache=True)
-def _response_enhanced_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
+def _response_enhanced_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, f, K, W, status):
     """The same on one thread, the element a call (:func:`_twins`; P48ans-eas: compiles in 24 s
     instead of 42 s)."""
     for el in range(dV.shape[0]):
-        _enhanced_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status)
+        _enhanced_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, f, K, W, status)
 
 
-def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
+def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, f, K, W, status):
     """Element el of :func:`_response_enhanced`."""
     nq = dV.shape[1]
     na = Gam.shape[2]
@@ -252,7 +270,7 @@ def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangen
     Kea = np.zeros((48, na))
     Kaa = np.zeros((na, na))
     for q in range(nq):
-        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
+        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE, True)
         for I in range(6):
             Eall[q, I] = E[I]
             for m in range(48):
@@ -265,9 +283,7 @@ def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangen
             E[I] = Eall[q, I]
             for m in range(48):
                 dE[I, m] = dEall[q, I, m]
-        _integrate_point(el, q, E, dE, dV, index, code, Dt, P, tangent, f, K, W, S, C, CA, L)
-        if not tangent:
-            continue
+        _integrate_point(el, q, E, dE, dV, index, code, Dt, P, True, f, K, W, S, C, CA, L)
         _geometric_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, Kg)
         w = dV[el, q]
         for m in range(48):
@@ -283,8 +299,6 @@ def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangen
                     for J in range(6):
                         acc += Gam[q, I, a] * C[I, J] * Gam[q, J, b]
                 Kaa[a, b] += acc * w
-    if not tangent:
-        return
     _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg, K)
     X = np.linalg.solve(Kaa, Kea.T.copy())  # static condensation: K - K_ea K_aa^-1 K_ae
     for a in range(48):
@@ -300,23 +314,26 @@ _enhanced_inline, _enhanced_call = _twins(_enhanced_element)
 
 
 @nb.njit(parallel=True, fastmath=FMA, cache=True)
-def _stresses(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out, alpha_out, status):
-    """Strains and stresses at every point."""
+def _stresses(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out, alpha_out, f, W,
+              status):
+    """Strains and stresses at every point and, with ``forces``, F_e and the energy (forces alone:
+    no dE is formed, the stages' force functions add S . dE)."""
     for ie in nb.prange(dV.shape[0]):
-        _stresses_inline(s0, s1, s2, s3, ie, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out,
-                         alpha_out, status)
+        _stresses_inline(s0, s1, s2, s3, ie, u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out,
+                         alpha_out, f, W, status)
 
 
 @nb.njit(fastmath=FMA, cache=True)
-def _stresses_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out, alpha_out, status):
+def _stresses_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out, alpha_out,
+                     f, W, status):
     """The same on one thread, the element a call (:func:`_twins`)."""
     for el in range(dV.shape[0]):
-        _stresses_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out,
-                       alpha_out, status)
+        _stresses_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out,
+                       alpha_out, f, W, status)
 
 
-def _stresses_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_in, given, E_out, S_out, alpha_out,
-                      status):
+def _stresses_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out,
+                      alpha_out, f, W, status):
     nq = dV.shape[1]
     na = Gam.shape[2]
     w0 = stage_workspace(s0, nq)  # separate statements: a tuple of arrays halves the speed
@@ -325,15 +342,19 @@ def _stresses_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_
     w3 = stage_workspace(s3, nq)
     _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
     E = np.empty(6)
-    dE = np.empty((6, 48))
+    dE = np.empty((1, 1))  # never formed here
     S = np.empty(6)
     C = np.empty((6, 6))
     L = np.empty(SCRATCH)
     Eall = np.empty((nq, 6))
     for q in range(nq):
-        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
-        for I in range(6):
-            Eall[q, I] = E[I]
+        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE, False)
+        if na == 0:  # one pass
+            _stress_point(s0, s1, s2, s3, el, q, E, dV, index, code, Dt, P, forces, E_out, S_out, f, W, S, C, L,
+                          w0, w1, w2, w3)
+        else:
+            for I in range(6):
+                Eall[q, I] = E[I]
     if na > 0:
         if given:
             for q in range(nq):
@@ -347,13 +368,32 @@ def _stresses_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_
                 return
             for a in range(na):
                 alpha_out[el, a] = alpha[a]
-    for q in range(nq):
+        for q in range(nq):
+            if forces:  # the stages' point state of q again (their force functions read it)
+                _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE, False)
+            for I in range(6):
+                E[I] = Eall[q, I]
+            _stress_point(s0, s1, s2, s3, el, q, E, dV, index, code, Dt, P, forces, E_out, S_out, f, W, S, C, L,
+                          w0, w1, w2, w3)
+    if forces:
+        _force_element(s0, s1, s2, s3, el, w0, w1, w2, w3, f)
+
+
+@nb.njit(inline="always")
+def _stress_point(s0, s1, s2, s3, el, q, E, dV, index, code, Dt, P, forces, E_out, S_out, f, W, S, C, L,
+                  w0, w1, w2, w3):
+    """The law at point q: E, S out and, with ``forces``, the point's share of W and F_e."""
+    k = index[el, q]
+    psi = law_point(code[k], Dt, P, k, E, S, C, L, False)
+    for I in range(6):
+        E_out[el, q, I] = E[I]
+        S_out[el, q, I] = S[I]
+    if forces:
+        w = dV[el, q]
+        W[el] += psi * w
         for I in range(6):
-            E[I] = Eall[q, I]
-        law_point(code[index[el, q]], Dt, P, index[el, q], E, S, C, L, False)
-        for I in range(6):
-            E_out[el, q, I] = E[I]
-            S_out[el, q, I] = S[I]
+            S[I] *= w
+        _force_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, f)
 
 
 _stresses_inline, _stresses_call = _twins(_stresses_element)
@@ -366,7 +406,7 @@ def _state_strains(s0, s1, s2, s3, el, u, w0, w1, w2, w3, Eall, dE):
     E = np.empty(6)
     _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
     for q in range(Eall.shape[0]):
-        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE)
+        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE, False)
         for I in range(6):
             Eall[q, I] = E[I]
 
@@ -413,18 +453,17 @@ def _algorithmic_element(s0, s1, s2, s3, el, ua, ub, um, dV, index, code, Dt, P,
             return
     _element(s0, s1, s2, s3, el, um, w0, w1, w2, w3)
     for q in range(nq):
-        _point(s0, s1, s2, s3, el, q, um, w0, w1, w2, w3, E, dE)
+        _point(s0, s1, s2, s3, el, q, um, w0, w1, w2, w3, E, dE, False)
         for I in range(6):
             E1[I] = Ea[q, I]
             E2[I] = Eb[q, I]
         k = index[el, q]
         discrete_gradient(code[k], Dt, P, k, E1, E2, S, C, L, Em)
         w = dV[el, q]
-        for m in range(48):
-            acc = 0.0
-            for I in range(6):
-                acc += S[I] * dE[I, m]
-            f[el, m] += w * acc
+        for I in range(6):
+            S[I] *= w
+        _force_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, f)  # f += S . dE(um)
+    _force_element(s0, s1, s2, s3, el, w0, w1, w2, w3, f)
 
 
 _algorithmic_inline, _algorithmic_call = _twins(_algorithmic_element)
@@ -453,25 +492,27 @@ def _run(kernel, what, label, args):
 
 def response(sd, tables, laws, Gam, e_el, tangent=True, label=""):
     """F_e (e, 16, 3), tangent (e, 48, 48) or None, energy (e,) and the condensation status (e,);
-    ``label``: the variant's name (for the compile notice)."""
+    ``label``: the variant's name (for the compile notice). Forces alone come from the stresses
+    kernel, which forms no dE."""
     ne = e_el.shape[0]
+    if not tangent:
+        _, _, _, f, W, status = _evaluate(sd, tables, laws, Gam, e_el, None, True, label)
+        return f.reshape(ne, 16, 3), None, W, status
     u = np.ascontiguousarray(e_el - tables.e0_el)
     f = np.zeros((ne, 48))
-    K = np.zeros((ne, 48, 48)) if tangent else np.zeros((1, 1, 1))
+    K = np.zeros((ne, 48, 48))
     W = np.zeros(ne)
     status = np.zeros(ne, dtype=np.int64)
     what = "element (forces and tangent)"
     if Gam.shape[2]:
         kernel = _response_enhanced if _threaded() else _response_enhanced_serial
-        _run(kernel, what, label, (*sd, u, tables.dV, *_laws(laws), Gam, tangent, f, K, W, status))
+        _run(kernel, what, label, (*sd, u, tables.dV, *_laws(laws), Gam, f, K, W, status))
     else:
-        _run(_response, what, label, (*sd, u, tables.dV, *_laws(laws), tangent, f, K, W))
-    return f.reshape(ne, 16, 3), (K if tangent else None), W, status
+        _run(_response, what, label, (*sd, u, tables.dV, *_laws(laws), True, f, K, W))
+    return f.reshape(ne, 16, 3), K, W, status
 
 
-def stresses(sd, tables, laws, Gam, e_el, alpha=None, label=""):
-    """E, S (e, q, 6) at the set's points, the condensed parameters (e, n_a) and the status; with
-    ``alpha`` given (output points) the enhanced strain uses it instead of condensing here."""
+def _evaluate(sd, tables, laws, Gam, e_el, alpha, forces, label):
     ne, nq = tables.dV.shape
     na = Gam.shape[2]
     u = np.ascontiguousarray(e_el - tables.e0_el)
@@ -479,9 +520,18 @@ def stresses(sd, tables, laws, Gam, e_el, alpha=None, label=""):
     alpha_out = np.zeros((ne, na))
     given = alpha is not None
     alpha_in = np.ascontiguousarray(alpha, dtype=float) if given else alpha_out
+    f = np.zeros((ne if forces else 1, 48))
+    W = np.zeros(ne if forces else 1)
     status = np.zeros(ne, dtype=np.int64)
-    _run(_stresses if _threaded() else _stresses_serial, "stresses", label,
-         (*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, E, S, alpha_out, status))
+    _run(_stresses if _threaded() else _stresses_serial, "stresses and forces", label,
+         (*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, forces, E, S, alpha_out, f, W, status))
+    return E, S, alpha_out, f, W, status
+
+
+def stresses(sd, tables, laws, Gam, e_el, alpha=None, label=""):
+    """E, S (e, q, 6) at the set's points, the condensed parameters (e, n_a) and the status; with
+    ``alpha`` given (output points) the enhanced strain uses it instead of condensing here."""
+    E, S, alpha_out, _, _, status = _evaluate(sd, tables, laws, Gam, e_el, alpha, False, label)
     return E, S, alpha_out, status
 
 

@@ -2,7 +2,7 @@
 strain stage every treatment starts from.
 
 A stage is a namedtuple class of arrays (the part's tables), registered with
-:func:`register_stage` and five functions that numba compiles into the staged kernels
+:func:`register_stage` and seven functions that numba compiles into the staged kernels
 (:mod:`ancf.kernels.staged`) for each combination of stages, dispatched on the namedtuple type
 at compile time and cached like any kernel:
 
@@ -10,8 +10,12 @@ at compile time and cached like any kernel:
   indexes by offsets (scratch passed as a tuple of arrays, or as views, halves the speed of the
   whole kernel: numba then loses the arrays' no-alias information; measured);
 - ``element(d, el, u, ws)``: element-level work before the points (tying-point strains, ...);
-- ``point(d, el, q, u, ws, E, dE)``: the strain E (6) and its variation dE (6, 48) at point q
-  (the first stage sets them, later stages correct them in place);
+- ``point(d, el, q, u, ws, E, dE, full)``: the strain E (6) at point q and, when ``full``, its
+  variation dE (6, 48) (the first stage sets them, later stages correct them in place);
+- ``force_point(d, el, q, S_w, ws, f)``: forces alone (no dE formed): the stage's share of
+  S_w . dE_q, added to f[el] (48) or gathered in ws for ``force_element``; called after ``point``
+  of the same q with ``full`` False;
+- ``force_element(d, el, ws, f)``: element-level force terms after the points;
 - ``geometric_point(d, el, q, S_w, ws, Kg)``: add S_w : d^2E_q/de de to Kg (16, 16; upper
   triangle, acting as Kg (x) I_3), S_w the weighted stress at q;
 - ``geometric_element(d, el, ws, Kg, K)``: element-level geometric terms after the points, into
@@ -32,13 +36,14 @@ from numba.extending import overload
 
 
 _STAGES = {}
-_NAMES = ("workspace", "element", "point", "geometric_point", "geometric_element")
+_NAMES = ("workspace", "element", "point", "force_point", "force_element", "geometric_point", "geometric_element")
 
 
-def register_stage(cls, workspace, element, point, geometric_point, geometric_element):
-    """Register the five compiled functions of the stage namedtuple class ``cls`` (plain
+def register_stage(cls, workspace, element, point, force_point, force_element, geometric_point, geometric_element):
+    """Register the seven compiled functions of the stage namedtuple class ``cls`` (plain
     functions numba can compile, with the signatures of the module docstring)."""
-    _STAGES[cls] = dict(zip(_NAMES, (workspace, element, point, geometric_point, geometric_element)))
+    _STAGES[cls] = dict(zip(_NAMES, (workspace, element, point, force_point, force_element, geometric_point,
+                                     geometric_element)))
 
 
 def _impl(d, name):
@@ -56,7 +61,15 @@ def stage_element(d, el, u, ws):
     raise NotImplementedError("compiled stage functions run inside numba kernels only")
 
 
-def stage_point(d, el, q, u, ws, E, dE):
+def stage_point(d, el, q, u, ws, E, dE, full):
+    raise NotImplementedError("compiled stage functions run inside numba kernels only")
+
+
+def stage_force_point(d, el, q, S_w, ws, f):
+    raise NotImplementedError("compiled stage functions run inside numba kernels only")
+
+
+def stage_force_element(d, el, ws, f):
     raise NotImplementedError("compiled stage functions run inside numba kernels only")
 
 
@@ -79,8 +92,18 @@ def _ov_element(d, el, u, ws):
 
 
 @overload(stage_point, inline="always")
-def _ov_point(d, el, q, u, ws, E, dE):
+def _ov_point(d, el, q, u, ws, E, dE, full):
     return _impl(d, "point")
+
+
+@overload(stage_force_point, inline="always")
+def _ov_force_point(d, el, q, S_w, ws, f):
+    return _impl(d, "force_point")
+
+
+@overload(stage_force_element, inline="always")
+def _ov_force_element(d, el, ws, f):
+    return _impl(d, "force_element")
 
 
 @overload(stage_geometric_point, inline="always")
@@ -102,7 +125,8 @@ Skip = namedtuple("Skip", ["unused"])  # an empty stage slot
 
 
 register_stage(Skip, lambda d, nq: d.unused, lambda d, el, u, ws: None,  # never written: no allocation
-               lambda d, el, q, u, ws, E, dE: None, lambda d, el, q, S_w, ws, Kg: None, lambda d, el, ws, Kg, K: None)
+               lambda d, el, q, u, ws, E, dE, full: None, lambda d, el, q, S_w, ws, f: None,
+               lambda d, el, ws, f: None, lambda d, el, q, S_w, ws, Kg: None, lambda d, el, ws, Kg, K: None)
 
 
 def chain(stages):
@@ -130,9 +154,9 @@ def _green_element(d, el, u, ws):
 
 
 @nb.njit(inline="always")
-def _green_point(d, el, q, u, ws, E, dE):
+def _green_point(d, el, q, u, ws, E, dE, full):
     """H = du/dX, F = R + H, the Voigt Green strain E (Eq. 12) from the displacement gradient
-    and its variation dE (6, 48), at point q of element el."""
+    and (``full``) its variation dE (6, 48), at point q of element el."""
     pairs = _PAIRS
     B, R0 = d.B, d.R0
     for c in range(3):
@@ -149,12 +173,29 @@ def _green_point(d, el, q, u, ws, E, dE):
         for c in range(3):
             a += R0[el, q, c, i] * ws[3 * c + j] + ws[3 * c + i] * R0[el, q, c, j] + ws[3 * c + i] * ws[3 * c + j]
         E[I] = 0.5 * a if i == j else a
+        if not full:
+            continue
         for k in range(16):
             for c in range(3):
                 if i == j:
                     dE[I, 3 * k + c] = B[el, q, k, i] * ws[9 + 3 * c + i]
                 else:
                     dE[I, 3 * k + c] = B[el, q, k, i] * ws[9 + 3 * c + j] + B[el, q, k, j] * ws[9 + 3 * c + i]
+
+
+@nb.njit(inline="always")
+def _green_force_point(d, el, q, S_w, ws, f):
+    """f[el, 3k + c] += sum_i B[k, i] (F S_w)[c, i] (S_w . dE without forming dE; F at ws[9:18]).
+    P = F S in scalars: stores into f may alias the arrays as far as the compiler knows."""
+    s00, s11, s22, s12, s02, s01 = S_w[0], S_w[1], S_w[2], S_w[3], S_w[4], S_w[5]
+    B = d.B
+    for c in range(3):
+        F0, F1, F2 = ws[9 + 3 * c], ws[10 + 3 * c], ws[11 + 3 * c]
+        P0 = F0 * s00 + F1 * s01 + F2 * s02
+        P1 = F0 * s01 + F1 * s11 + F2 * s12
+        P2 = F0 * s02 + F1 * s12 + F2 * s22
+        for k in range(16):
+            f[el, 3 * k + c] += B[el, q, k, 0] * P0 + B[el, q, k, 1] * P1 + B[el, q, k, 2] * P2
 
 
 @nb.njit(inline="always")
@@ -185,6 +226,8 @@ def _green_geometric_element(d, el, ws, Kg, K):
 
 
 register_stage(Green, lambda d, nq: _green_workspace(d, nq), lambda d, el, u, ws: _green_element(d, el, u, ws),
-               lambda d, el, q, u, ws, E, dE: _green_point(d, el, q, u, ws, E, dE),
+               lambda d, el, q, u, ws, E, dE, full: _green_point(d, el, q, u, ws, E, dE, full),
+               lambda d, el, q, S_w, ws, f: _green_force_point(d, el, q, S_w, ws, f),
+               lambda d, el, ws, f: None,
                lambda d, el, q, S_w, ws, Kg: _green_geometric_point(d, el, q, S_w, ws, Kg),
                lambda d, el, ws, Kg, K: _green_geometric_element(d, el, ws, Kg, K))
