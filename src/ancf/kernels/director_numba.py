@@ -2,7 +2,9 @@
 P48ans-eas): the same algebra as the NumPy part in :mod:`ancf.elements.director` (tested equal).
 
 Per element (``element``): the current vectors a_a, d, d_,a at the in-plane points, d_n at the
-nodes, a_a and d at the shear tying points, and per in-plane point p the covariant corrections
+nodes, a_a and d at the shear tying points (with the 48-vectors Bn (x) d_n per node and
+Bta (x) d_t + Btd (x) a_t per tying point, combined per in-plane point: 2-3x fewer operations
+than forming each variation from the B rows), and per in-plane point p the covariant corrections
 as delta(q) = D0[p] + zeta_q D1[p] with variations V0[p] + zeta_q V1[p] (6 x 48 each). Per point
 (``point``): E += c delta, dE += c d delta. The geometric terms are summed per in-plane point
 (``geometric_point``) and formed once per element (``geometric_element``): the K16 (x) I_3 part
@@ -38,8 +40,8 @@ def _offsets(npt, nt):
     o_V1 = o_V0 + 288 * npt
     o_sp = o_V1 + 288 * npt
     o_sz = o_sp + 6 * npt
-    o_tmp = o_sz + 6 * npt  # 6 vectors of 48, then Wt (2 nt), wn (4), ezn (4), st (nt)
-    end = o_tmp + 288 + 2 * nt + 8 + nt
+    o_tmp = o_sz + 6 * npt  # 6 vectors of 48, then Wt (2 nt), wn (4), ezn (4), st (nt), G (nt, 48), Hn (4, 48)
+    end = o_tmp + 288 + 2 * nt + 8 + nt + 48 * nt + 192
     return o_a, o_d, o_dd, o_dn, o_at, o_dt, o_sc, o_D0, o_D1, o_V0, o_V1, o_sp, o_sz, o_tmp, end
 
 
@@ -64,38 +66,49 @@ def _element(d, el, u, ws):
     o_wt = o_tmp + 288
     o_ezn = o_wt + 2 * nt + 4
     o_st = o_ezn + 4
-    for i in range(o_sp, end):  # geometric accumulators and scratch
+    o_G = o_st + nt
+    o_Hn = o_G + 48 * nt
+    for i in range(o_sp, o_G):  # geometric accumulators and scratch
         ws[i] = 0.0
     Ba, Bd, Bdd, Bn, Bta, Btd = d.Ba, d.Bd, d.Bdd, d.Bn, d.Bta, d.Btd
     A, D, DD, Dn, At, Dt = d.A, d.D, d.DD, d.Dn, d.At, d.Dt
-    hv = np.empty(3)
-    hw = np.empty(3)
+    Nsh, Np, dN = d.Nsh, d.N, d.dN
     for n in range(4):
         s = 0.0
         for c in range(3):
             h = _h(Bn, el, n, u, c)
-            ws[o_dn + 3 * n + c] = Dn[el, n, c] + h
+            v = Dn[el, n, c] + h
+            ws[o_dn + 3 * n + c] = v
             s += 2.0 * Dn[el, n, c] * h + h * h
         ws[o_ezn + n] = 0.5 * s
+        for c in range(3):  # Hn[n] = Bn[n] (x) d_n
+            v = ws[o_dn + 3 * n + c]
+            for k in range(16):
+                ws[o_Hn + 48 * n + 3 * k + c] = Bn[el, n, k] * v
     for t in range(nt):
         s = 0.0
         for c in range(3):
-            hv[c] = _h(Bta, el, t, u, c)
-            hw[c] = _h(Btd, el, t, u, c)
-            ws[o_at + 3 * t + c] = At[el, t, c] + hv[c]
-            ws[o_dt + 3 * t + c] = Dt[el, t, c] + hw[c]
-            s += At[el, t, c] * hw[c] + hv[c] * Dt[el, t, c] + hv[c] * hw[c]
+            hv = _h(Bta, el, t, u, c)
+            hw = _h(Btd, el, t, u, c)
+            ws[o_at + 3 * t + c] = At[el, t, c] + hv
+            ws[o_dt + 3 * t + c] = Dt[el, t, c] + hw
+            s += At[el, t, c] * hw + hv * Dt[el, t, c] + hv * hw
         ws[o_st + t] = 0.5 * s
+        for c in range(3):  # G[t] = Bta[t] (x) d_t + Btd[t] (x) a_t: the tied shear's variation x 2
+            vd, va = ws[o_dt + 3 * t + c], ws[o_at + 3 * t + c]
+            for k in range(16):
+                ws[o_G + 48 * t + 3 * k + c] = Bta[el, t, k] * vd + Btd[el, t, k] * va
     hd = np.empty(3)
     ha = np.empty((2, 3))
     hdd = np.empty((2, 3))
     nb48 = o_tmp  # sum_n N_n Bn (x) d_n
     for p in range(npt):
         for c in range(3):
-            hd[c] = 0.0
+            x0 = 0.0
             for k in range(16):
-                hd[c] += Bd[el, p, k] * u[el, k, c]
-            ws[o_d + 3 * p + c] = D[el, p, c] + hd[c]
+                x0 += Bd[el, p, k] * u[el, k, c]
+            hd[c] = x0
+            ws[o_d + 3 * p + c] = D[el, p, c] + x0
             for al in range(2):
                 x = 0.0
                 y = 0.0
@@ -112,8 +125,8 @@ def _element(d, el, u, ws):
             dn2 = 0.0
             for c in range(3):
                 dn2 += ws[o_dn + 3 * n + c] ** 2
-            l2 += d.N[p, n] * dn2
-            ebar += d.N[p, n] * ws[o_ezn + n]
+            l2 += Np[p, n] * dn2
+            ebar += Np[p, n] * ws[o_ezn + n]
         t2 = 0.0
         ezz = 0.0
         for c in range(3):
@@ -128,32 +141,31 @@ def _element(d, el, u, ws):
         D1 = o_D1 + 6 * p
         V0 = o_V0 + 288 * p
         V1 = o_V1 + 288 * p
+        # rows of V0 (0, 1, 5) and V1 (2) stay zero from the allocation; the others are written whole
         for i in range(6):
             ws[D0 + i] = 0.0
             ws[D1 + i] = 0.0
-        for i in range(288):
-            ws[V0 + i] = 0.0
-            ws[V1 + i] = 0.0
-        for k in range(16):
-            for c in range(3):
-                acc = 0.0
-                for n in range(4):
-                    acc += d.N[p, n] * Bn[el, n, k] * ws[o_dn + 3 * n + c]
-                ws[nb48 + 3 * k + c] = acc
+        N0, N1, N2, N3 = Np[p, 0], Np[p, 1], Np[p, 2], Np[p, 3]
+        for m in range(48):
+            ws[nb48 + m] = (N0 * ws[o_Hn + m] + N1 * ws[o_Hn + 48 + m] + N2 * ws[o_Hn + 96 + m]
+                            + N3 * ws[o_Hn + 144 + m])
         # 1. thickness strain tied at the nodes
         ws[D0 + 2] = ebar - ezz
+        d0, d1, d2 = ws[o_d + 3 * p], ws[o_d + 3 * p + 1], ws[o_d + 3 * p + 2]
         for k in range(16):
-            for c in range(3):
-                ws[V0 + 96 + 3 * k + c] = ws[nb48 + 3 * k + c] - Bd[el, p, k] * ws[o_d + 3 * p + c]
+            b = Bd[el, p, k]
+            ws[V0 + 96 + 3 * k] = ws[nb48 + 3 * k] - b * d0
+            ws[V0 + 96 + 3 * k + 1] = ws[nb48 + 3 * k + 1] - b * d1
+            ws[V0 + 96 + 3 * k + 2] = ws[nb48 + 3 * k + 2] - b * d2
         # 3. transverse shear
         for al in range(2):
             I = 4 if al == 0 else 3
             tied = 0.0
             for t in range(nt):
-                tied += d.Nsh[al, p, t] * ws[o_st + t]
+                tied += Nsh[al, p, t] * ws[o_st + t]
             grad = 0.0
             for n in range(4):
-                grad += d.dN[p, n, al] * ws[o_ezn + n]
+                grad += dN[p, n, al] * ws[o_ezn + n]
             own = 0.0
             own_z = 0.0
             for c in range(3):
@@ -161,20 +173,24 @@ def _element(d, el, u, ws):
                 own_z += DD[el, p, al, c] * hd[c] + hdd[al, c] * D[el, p, c] + hdd[al, c] * hd[c]
             ws[D0 + I] = tied - 0.5 * own
             ws[D1 + I] = 0.5 * grad - 0.5 * own_z
+            r0 = V0 + 48 * I
+            r1 = V1 + 48 * I
+            for m in range(48):
+                ws[r0 + m] = 0.0
+            for t in range(nt):  # 0.5 sum_t Nsh G[t]
+                wt = 0.5 * Nsh[al, p, t]
+                if wt != 0.0:
+                    for m in range(48):
+                        ws[r0 + m] += wt * ws[o_G + 48 * t + m]
+            g0, g1, g2, g3 = 0.5 * dN[p, 0, al], 0.5 * dN[p, 1, al], 0.5 * dN[p, 2, al], 0.5 * dN[p, 3, al]
             for k in range(16):
+                ba, bd, bdd = 0.5 * Ba[el, p, al, k], 0.5 * Bd[el, p, k], 0.5 * Bdd[el, p, al, k]
                 for c in range(3):
-                    acc = 0.0
-                    for t in range(nt):
-                        w = d.Nsh[al, p, t]
-                        if w != 0.0:
-                            acc += w * (Bta[el, t, k] * ws[o_dt + 3 * t + c] + Btd[el, t, k] * ws[o_at + 3 * t + c])
-                    ws[V0 + 48 * I + 3 * k + c] = 0.5 * acc - 0.5 * (Ba[el, p, al, k] * ws[o_d + 3 * p + c]
-                                                                     + Bd[el, p, k] * ws[o_a + 6 * p + 3 * al + c])
-                    g = 0.0
-                    for n in range(4):
-                        g += d.dN[p, n, al] * Bn[el, n, k] * ws[o_dn + 3 * n + c]
-                    ws[V1 + 48 * I + 3 * k + c] = 0.5 * g - 0.5 * (Bdd[el, p, al, k] * ws[o_d + 3 * p + c]
-                                                                  + Bd[el, p, k] * ws[o_dd + 6 * p + 3 * al + c])
+                    m = 3 * k + c
+                    dp = ws[o_d + 3 * p + c]
+                    ws[r0 + m] -= ba * dp + bd * ws[o_a + 6 * p + 3 * al + c]
+                    ws[r1 + m] = (g0 * ws[o_Hn + m] + g1 * ws[o_Hn + 48 + m] + g2 * ws[o_Hn + 96 + m]
+                                  + g3 * ws[o_Hn + 144 + m] - bdd * dp - bd * ws[o_dd + 6 * p + 3 * al + c])
         # 2. bending with the nodal fibre length
         oa, odd = o_a + 6 * p, o_dd + 6 * p
         k0 = 0.0
@@ -191,15 +207,16 @@ def _element(d, el, u, ws):
         ws[D1 + 0] = r1 * k0 - d.K_ref[el, p, 0]
         ws[D1 + 1] = r1 * k1 - d.K_ref[el, p, 1]
         ws[D1 + 5] = r1 * k2 - d.K_ref[el, p, 2]
+        cl, ct = rho / l2, rho / t2
         for k in range(16):
+            b0, b1 = Ba[el, p, 0, k], Ba[el, p, 1, k]
+            f0, f1 = Bdd[el, p, 0, k], Bdd[el, p, 1, k]
+            bdk = Bd[el, p, k]
             for c in range(3):
                 m = 3 * k + c
-                v = 2.0 * ws[nb48 + m] / l2 - 2.0 * Bd[el, p, k] * ws[o_d + 3 * p + c] / t2
-                dr = 0.5 * rho * v
+                dr = cl * ws[nb48 + m] - ct * bdk * ws[o_d + 3 * p + c]
                 a0, a1 = ws[oa + c], ws[oa + 3 + c]
                 e0, e1 = ws[odd + c], ws[odd + 3 + c]
-                b0, b1 = Ba[el, p, 0, k], Ba[el, p, 1, k]
-                f0, f1 = Bdd[el, p, 0, k], Bdd[el, p, 1, k]
                 ws[V1 + m] = dr * k0 + r1 * (b0 * e0 + f0 * a0)
                 ws[V1 + 48 + m] = dr * k1 + r1 * (b1 * e1 + f1 * a1)
                 ws[V1 + 240 + m] = dr * k2 + r1 * 0.5 * (b0 * e1 + f1 * a0 + b1 * e0 + f0 * a1)
@@ -274,6 +291,7 @@ def _geometric_element(d, el, ws, Kg, K):
     o_a, o_d, o_dd, o_dn, o_at, o_dt, o_sc, o_D0, o_D1, o_V0, o_V1, o_sp, o_sz, o_tmp, end = _offsets(npt, nt)
     o_wt = o_tmp + 288
     o_wn = o_wt + 2 * nt
+    o_Hn = o_wt + 2 * nt + 8 + nt + 48 * nt  # Bn (x) d_n from element
     Ba, Bd, Bdd, Bn, Bta, Btd = d.Ba[el], d.Bd[el], d.Bdd[el], d.Bn[el], d.Bta[el], d.Btd[el]
     v, w, dl2, dt2 = o_tmp, o_tmp + 48, o_tmp + 96, o_tmp + 144
     for p in range(npt):
@@ -308,13 +326,12 @@ def _geometric_element(d, el, ws, Kg, K):
             continue
         # the full part of the scaled bending strain (48 x 48, upper triangle into K)
         oa, odd, od = o_a + 6 * p, o_dd + 6 * p, o_d + 3 * p
+        N0, N1, N2, N3 = 2.0 * d.N[p, 0], 2.0 * d.N[p, 1], 2.0 * d.N[p, 2], 2.0 * d.N[p, 3]
         for k in range(16):
             for c in range(3):
                 m = 3 * k + c
-                acc = 0.0
-                for n in range(4):
-                    acc += d.N[p, n] * Bn[n, k] * ws[o_dn + 3 * n + c]
-                ws[dl2 + m] = 2.0 * acc
+                ws[dl2 + m] = (N0 * ws[o_Hn + m] + N1 * ws[o_Hn + 48 + m] + N2 * ws[o_Hn + 96 + m]
+                               + N3 * ws[o_Hn + 144 + m])
                 ws[dt2 + m] = 2.0 * Bd[p, k] * ws[od + c]
                 ws[v + m] = ws[dl2 + m] / l2 - ws[dt2 + m] / t2
                 a0, a1 = ws[oa + c], ws[oa + 3 + c]

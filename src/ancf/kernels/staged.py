@@ -26,7 +26,7 @@ from .stages import (stage_element, stage_force_element, stage_force_point, stag
 
 
 # numba's pedantic SSA check flags the inlined stage functions while compiling; harmless
-warnings.filterwarnings("ignore", category=NumbaIRAssumptionWarning, module="numba.core.ssa")
+warnings.filterwarnings("ignore", category=NumbaIRAssumptionWarning)
 
 
 # the stages of a treatment in order: s0..s3 with their workspaces w0..w3 (separate arrays)
