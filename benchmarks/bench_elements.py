@@ -2,7 +2,9 @@
 n x n mesh (default 32 x 32 = 1024 elements), per variant and per material law.
 
 Rows and the ratio each is compared with:
-- every variant with one isotropic St. Venant-Kirchhoff law, against P48;
+- every variant with one isotropic St. Venant-Kirchhoff law, against P48, on one thread and on
+  two (numba's thread count set in the run); the targets of P48ans (1.5x forces + tangent, 2x
+  forces alone) and P48ans-eas (2x, 3x) are printed beside them;
 - the fused one-D P48 kernel the element set replaced (benchmarks/fused_reference.py), against
   the element set's P48 (the single-material path must cost the same);
 - a [0/45/-45/90] laminate (one 6 x 6 per point, 2 Gauss points per ply: 128 points), against
@@ -10,6 +12,7 @@ Rows and the ratio each is compared with:
   default 4 x 4 x 2 rule;
 - Neo-Hooke and Mooney-Rivlin (stress and tangent from C = 2E + I), against the same variant
   with St. Venant-Kirchhoff.
+The rows after the variants run on one thread.
 Writes JSON and prints a table; ratios are best of three runs, from one run of the script.
 """
 import argparse
@@ -17,8 +20,13 @@ import json
 import os
 import sys
 
+import numba
 import numpy as np
 from timing import best_of
+
+
+#: the bounds on the cost against P48 that the element kernels aim at (forces alone / forces + tangent)
+TARGETS = {"P48ans": "2 / 1.5", "P48ans-eas": "3 / 2"}
 
 
 def main(argv=None):
@@ -26,6 +34,7 @@ def main(argv=None):
     from fused_reference import fused_response
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--n", type=int, default=32)
+    ap.add_argument("--threads", default="1,2", help="thread counts of the variant rows (comma-separated)")
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "results", "elements.json"))
     args = ap.parse_args(argv)
     mesh = ancf.rectangle(1.0, 1.0, args.n, args.n, 0.01)
@@ -37,22 +46,28 @@ def main(argv=None):
     e = mesh.e0.reshape(-1) + 1e-3 * np.random.default_rng(0).standard_normal(mesh.n_dof)
     rows = []
 
-    def row(label, model, against=None, fn=None):
+    def row(label, model, against=None, fn=None, threads=1):
         s = model.element_set
         e_el = model.dofmap.gather(e)
         fn = fn or (lambda tan: s.response(e_el, tan))
+        numba.set_num_threads(threads)
         fn(True)  # warm-up (compilation)
+        fn(False)
         tf = best_of(lambda: fn(False))
         tk = best_of(lambda: fn(True))
-        r = {"case": label, "variant": model.element.name, "points": int(s.tables.dV.shape[1]),
+        numba.set_num_threads(1)
+        r = {"case": label, "variant": model.element.name, "threads": threads, "points": int(s.tables.dV.shape[1]),
              "point_laws": int(len(s.laws.code)), "kernel": s.kernel, "force_s": tf, "force_tangent_s": tk,
              "against": against}
         rows.append(r)
         return r
 
-    by = {}
-    for name in ancf.element_names():
-        by[name] = row(f"{name}, SVK", ancf.Model(mesh, steel, element=name), "P48, SVK")
+    threads = [min(int(t), numba.config.NUMBA_NUM_THREADS) for t in args.threads.split(",")]
+    for t in dict.fromkeys(threads):
+        for name in ancf.element_names():
+            row(f"{name}, SVK, {t} thread{'s' if t > 1 else ''}", ancf.Model(mesh, steel, element=name),
+                f"P48, SVK, {t} thread{'s' if t > 1 else ''}", threads=t)
+    row("P48, SVK", ancf.Model(mesh, steel), "P48, SVK")
     m = ancf.Model(mesh, steel)
     row("P48, SVK, fused reference kernel", m, "P48, SVK",
         fn=lambda tan: fused_response(m.tables, m.dofmap.gather(e), m.D, tan))
@@ -66,15 +81,19 @@ def main(argv=None):
         ref = index[r["against"]]
         r["force_ratio"] = r["force_s"] / ref["force_s"]
         r["force_tangent_ratio"] = r["force_tangent_s"] / ref["force_tangent_s"]
+        r["target"] = TARGETS.get(r["variant"], "") if r["case"].startswith(r["variant"] + ", SVK,") else ""
     os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
     with open(args.json, "w") as fh:
         json.dump({"elements": mesh.n_elements, "rows": rows}, fh, indent=2)
-    print(f"{mesh.n_elements} elements")
-    print("| case | points | point laws | kernel | F_e [s] | F_e + K_t [s] | against | x (F_e) | x (F_e + K_t) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print(f"{mesh.n_elements} elements; per element [us]; target: the issue's bound on the ratio (F_e / F_e + K_t)")
+    print("| case | points | point laws | kernel | F_e | F_e + K_t | against | x (F_e) | x (F_e + K_t) | target |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    ne = mesh.n_elements
     for r in rows:
-        print(f"| {r['case']} | {r['points']} | {r['point_laws']} | {r['kernel']} | {r['force_s']:.4f} | "
-              f"{r['force_tangent_s']:.4f} | {r['against']} | {r['force_ratio']:.2f} | {r['force_tangent_ratio']:.2f} |")
+        target = r["target"]
+        print(f"| {r['case']} | {r['points']} | {r['point_laws']} | {r['kernel']} | {1e6 * r['force_s'] / ne:.1f} | "
+              f"{1e6 * r['force_tangent_s'] / ne:.1f} | {r['against']} | {r['force_ratio']:.2f} | "
+              f"{r['force_tangent_ratio']:.2f} | {target} |")
     return 0
 
 

@@ -15,6 +15,14 @@ os.environ["ANCF_COMPILE_NOTICE"] = "0"
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
+
+def pytest_configure(config):
+    # numba's pedantic SSA check while it compiles the inlined stages (harmless; the kernel module
+    # filters it too, but pytest resets the filters inside each test). Here, not in pyproject.toml:
+    # naming the category there imports numba before NUMBA_NUM_THREADS above is set.
+    config.addinivalue_line("filterwarnings", "ignore::numba.core.errors.NumbaIRAssumptionWarning")
+
+
 import ancf  # noqa: E402
 
 STEEL = dict(E=2.1e11, nu=0.3, rho=7850.0)

@@ -8,7 +8,9 @@ than forming each variation from the B rows), and per in-plane point p the covar
 as delta(q) = D0[p] + zeta_q D1[p] with variations V0[p] + zeta_q V1[p] (6 x 48 each). Per point
 (``point``): E += c delta, dE += c d delta. The geometric terms are summed per in-plane point
 (``geometric_point``) and formed once per element (``geometric_element``): the K16 (x) I_3 part
-into Kg, the full part of the scaled bending strain into K. The two element-level functions are
+into Kg, the full part of the scaled bending strain into K (its terms in the nodal vectors
+Bn (x) d_n summed over the in-plane points as 4 x 4 and 4 x 48 coefficients and formed once,
+the rest as one symmetric rank-2 update per point: half the time of five rank-1 updates). The two element-level functions are
 called, not inlined, into the staged kernels: inlined they triple the compile time (77 + 24 s
 against 49 + 10 s for forces + tangent and stresses, numba 0.68) and run no faster (measured).
 """
@@ -293,7 +295,11 @@ def _geometric_element(d, el, ws, Kg, K):
     o_wn = o_wt + 2 * nt
     o_Hn = o_wt + 2 * nt + 8 + nt + 48 * nt  # Bn (x) d_n from element
     Ba, Bd, Bdd, Bn, Bta, Btd = d.Ba[el], d.Bd[el], d.Bdd[el], d.Bn[el], d.Bta[el], d.Btd[el]
-    v, w, dl2, dt2 = o_tmp, o_tmp + 48, o_tmp + 96, o_tmp + 144
+    Tv = np.empty(48)
+    Zv = np.empty(48)
+    Xv = np.empty(48)
+    Y = np.zeros((4, 48))
+    M4 = np.zeros((4, 4))
     for p in range(npt):
         sp, sz = o_sp + 6 * p, o_sz + 6 * p
         l2, t2, rho = ws[o_sc + 6 * p], ws[o_sc + 6 * p + 1], ws[o_sc + 6 * p + 2]
@@ -324,29 +330,52 @@ def _geometric_element(d, el, ws, Kg, K):
         _sym(Kg, 0.5 * r1 * sb2, Ba[p, 1], Bdd[p, 0])
         if sb0 == 0.0 and sb1 == 0.0 and sb2 == 0.0:
             continue
-        # the full part of the scaled bending strain (48 x 48, upper triangle into K)
+        # the full part of the scaled bending strain: in L = dl2 (in the span of the nodal
+        # vectors Hn), T = dt2 = 2 Bd (x) d and w (the bending variation):
+        # cLL L L^T + cTT T T^T + cLT (L T^T + T L^T) + cLw (L w^T + w L^T) + cTw (T w^T + w T^T)
         oa, odd, od = o_a + 6 * p, o_dd + 6 * p, o_d + 3 * p
-        N0, N1, N2, N3 = 2.0 * d.N[p, 0], 2.0 * d.N[p, 1], 2.0 * d.N[p, 2], 2.0 * d.N[p, 3]
-        for k in range(16):
-            for c in range(3):
-                m = 3 * k + c
-                ws[dl2 + m] = (N0 * ws[o_Hn + m] + N1 * ws[o_Hn + 48 + m] + N2 * ws[o_Hn + 96 + m]
-                               + N3 * ws[o_Hn + 144 + m])
-                ws[dt2 + m] = 2.0 * Bd[p, k] * ws[od + c]
-                ws[v + m] = ws[dl2 + m] / l2 - ws[dt2 + m] / t2
-                a0, a1 = ws[oa + c], ws[oa + 3 + c]
-                e0, e1 = ws[odd + c], ws[odd + 3 + c]
-                b0, b1 = Ba[p, 0, k], Ba[p, 1, k]
-                f0, f1 = Bdd[p, 0, k], Bdd[p, 1, k]
-                ws[w + m] = (sb0 * (b0 * e0 + f0 * a0) + sb1 * (b1 * e1 + f1 * a1)
-                             + sb2 * 0.5 * (b0 * e1 + f1 * a0 + b1 * e0 + f0 * a1))
         hr, qr = 0.5 * rho, 0.25 * sigma * rho
         cl, ct = 0.5 * sigma * rho / (l2 * l2), 0.5 * sigma * rho / (t2 * t2)
-        for a in range(48):
-            va, wa, la, ta = ws[v + a], ws[w + a], ws[dl2 + a], ws[dt2 + a]
+        al_, be_ = 1.0 / l2, 1.0 / t2
+        cLL, cTT, cLT = qr * al_ * al_ - cl, qr * be_ * be_ + ct, -qr * al_ * be_
+        cLw, cTw = hr * al_, -hr * be_
+        for k in range(16):
+            b0, b1 = Ba[p, 0, k], Ba[p, 1, k]
+            f0, f1 = Bdd[p, 0, k], Bdd[p, 1, k]
+            bd2 = 2.0 * Bd[p, k]
+            for c in range(3):
+                m = 3 * k + c
+                a0, a1 = ws[oa + c], ws[oa + 3 + c]
+                e0, e1 = ws[odd + c], ws[odd + 3 + c]
+                wm = (sb0 * (b0 * e0 + f0 * a0) + sb1 * (b1 * e1 + f1 * a1)
+                      + sb2 * 0.5 * (b0 * e1 + f1 * a0 + b1 * e0 + f0 * a1))
+                tm = bd2 * ws[od + c]
+                Tv[m] = tm
+                Zv[m] = 0.5 * cTT * tm + cTw * wm
+                Xv[m] = cLT * tm + cLw * wm
+        for n in range(4):
+            Nn = 2.0 * d.N[p, n]
+            for n2 in range(4):
+                M4[n, n2] += cLL * Nn * 2.0 * d.N[p, n2]
+            for m in range(48):
+                Y[n, m] += Nn * Xv[m]
+        for a in range(48):  # T Z^T + Z T^T
+            ta, za = Tv[a], Zv[a]
             for b in range(a, 48):
-                K[el, a, b] += (hr * (va * ws[w + b] + wa * ws[v + b]) + qr * va * ws[v + b]
-                                - cl * la * ws[dl2 + b] + ct * ta * ws[dt2 + b])
+                K[el, a, b] += ta * Zv[b] + za * Tv[b]
+    # the L terms: sum_n (R_n Hn_n^T + Hn_n R_n^T), R_n = Y_n + 1/2 sum_n2 M4[n, n2] Hn_n2
+    for n in range(4):
+        for m in range(48):
+            acc = Y[n, m]
+            for n2 in range(4):
+                acc += 0.5 * M4[n, n2] * ws[o_Hn + 48 * n2 + m]
+            Y[n, m] = acc
+    for a in range(48):
+        h0, h1, h2, h3 = ws[o_Hn + a], ws[o_Hn + 48 + a], ws[o_Hn + 96 + a], ws[o_Hn + 144 + a]
+        r0, r1_, r2, r3 = Y[0, a], Y[1, a], Y[2, a], Y[3, a]
+        for b in range(a, 48):
+            K[el, a, b] += (r0 * ws[o_Hn + b] + r1_ * ws[o_Hn + 48 + b] + r2 * ws[o_Hn + 96 + b]
+                            + r3 * ws[o_Hn + 144 + b] + h0 * Y[0, b] + h1 * Y[1, b] + h2 * Y[2, b] + h3 * Y[3, b])
     for n in range(4):
         wn = ws[o_wn + n]
         for k in range(16):
