@@ -238,12 +238,15 @@ def _point(d, el, q, u, ws, E, dE, full):
             E[I] += c[el, q, A, I] * dl
     if not full:
         return
+    row = np.empty(48)  # d delta_A; its own array: in ws, each store into dE would reload it (4x slower)
     for A in range(6):
         for m in range(48):
-            dd = ws[V0 + 48 * A + m] + z * ws[V1 + 48 * A + m]
-            if dd != 0.0:
-                for I in range(6):
-                    dE[I, m] += c[el, q, A, I] * dd
+            row[m] = ws[V0 + 48 * A + m] + z * ws[V1 + 48 * A + m]
+        for I in range(6):
+            cAI = c[el, q, A, I]
+            if cAI != 0.0:  # c is sparse on flat elements along the axes
+                for m in range(48):
+                    dE[I, m] += cAI * row[m]
 
 
 @nb.njit(inline="always")

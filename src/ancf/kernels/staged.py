@@ -234,23 +234,25 @@ def _twins(element):
 
 
 @nb.njit(parallel=True, fastmath=FMA, cache=True)
-def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, f, K, W, status):
+def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
     """With enhanced modes Gamma (q, 6, n_a): all strains first, the parameters condensed, then
     the sums with the enhanced strain and the static condensation of the tangent."""
     for ie in nb.prange(dV.shape[0]):
-        _enhanced_inline(s0, s1, s2, s3, ie, u, dV, index, code, Dt, P, Gam, f, K, W, status)
+        _enhanced_inline(s0, s1, s2, s3, ie, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status)
 
 
 @nb.njit(fastmath=FMA, cache=True)
-def _response_enhanced_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, f, K, W, status):
+def _response_enhanced_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
     """The same on one thread, the element a call (:func:`_twins`; P48ans-eas: compiles in 24 s
     instead of 42 s)."""
     for el in range(dV.shape[0]):
-        _enhanced_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, f, K, W, status)
+        _enhanced_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status)
 
 
-def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, f, K, W, status):
-    """Element el of :func:`_response_enhanced`."""
+def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
+    """Element el of :func:`_response_enhanced`; ``tangent`` is always True (a flag, not the
+    constant: numba's code for the stages inlined with a constant runs up to 2x slower,
+    measured)."""
     nq = dV.shape[1]
     na = Gam.shape[2]
     w0 = stage_workspace(s0, nq)
@@ -270,7 +272,7 @@ def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, f, K, 
     Kea = np.zeros((48, na))
     Kaa = np.zeros((na, na))
     for q in range(nq):
-        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE, True)
+        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE, tangent)
         for I in range(6):
             Eall[q, I] = E[I]
             for m in range(48):
@@ -283,7 +285,7 @@ def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, f, K, 
             E[I] = Eall[q, I]
             for m in range(48):
                 dE[I, m] = dEall[q, I, m]
-        _integrate_point(el, q, E, dE, dV, index, code, Dt, P, True, f, K, W, S, C, CA, L)
+        _integrate_point(el, q, E, dE, dV, index, code, Dt, P, tangent, f, K, W, S, C, CA, L)
         _geometric_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, Kg)
         w = dV[el, q]
         for m in range(48):
@@ -506,7 +508,7 @@ def response(sd, tables, laws, Gam, e_el, tangent=True, label=""):
     what = "element (forces and tangent)"
     if Gam.shape[2]:
         kernel = _response_enhanced if _threaded() else _response_enhanced_serial
-        _run(kernel, what, label, (*sd, u, tables.dV, *_laws(laws), Gam, f, K, W, status))
+        _run(kernel, what, label, (*sd, u, tables.dV, *_laws(laws), Gam, True, f, K, W, status))
     else:
         _run(_response, what, label, (*sd, u, tables.dV, *_laws(laws), True, f, K, W))
     return f.reshape(ne, 16, 3), K, W, status
