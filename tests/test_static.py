@@ -213,9 +213,10 @@ def test_newton_counts_its_work_and_reuses_the_symbolic_analysis():
 
 
 def test_full_newton_evaluates_each_state_once_with_the_same_result(monkeypatch):
-    """Forces and tangent of an iterate in one kernel call (Newton.fuse) give bit for bit the
-    state of separate calls, with fewer kernel calls: one per state instead of a forces call
-    per state plus a tangent call per correction."""
+    """Forces and tangent of an iterate in one kernel call (Newton.fuse) give the state of
+    separate calls, with fewer kernel calls: one per state instead of a forces call per state
+    plus a tangent call per correction. Equal to rounding, not bit for bit: forces alone come
+    from the force path of the stages (S . dE summed in another order)."""
     from ancf.solvers.newton import Newton
     calls = {}
 
@@ -236,7 +237,8 @@ def test_full_newton_evaluates_each_state_once_with_the_same_result(monkeypatch)
         return result
 
     fused, separate = solve(True), solve(False)
-    np.testing.assert_array_equal(fused.e, separate.e)
+    u = separate.e - separate.model.e0
+    assert np.abs(fused.e - separate.e).max() <= 1e-12 * np.abs(u).max()
     assert fused.iterations == separate.iterations
     c = separate.counters
     assert calls[False] == c.iterations + (c.iterations + c.steps)  # tangents + residuals

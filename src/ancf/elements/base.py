@@ -33,8 +33,8 @@ group ``ancf.elements`` of another package) with
 
 A new part (e.g. an assumed thickness strain tied at the nodes) subclasses StrainPart with its
 NumPy methods, and for the compiled kernel a namedtuple of its arrays registered with
-``ancf.kernels.stages.register_stage`` (workspace, element, point, geometric_point,
-geometric_element functions; see that module). Assembly, solvers and I/O never look at the
+``ancf.kernels.stages.register_stage`` (workspace, element, point, force_point, force_element,
+geometric_point, geometric_element functions; see that module). Assembly, solvers and I/O never look at the
 variant's name.
 """
 from .strains import GreenStrain, StrainTreatment

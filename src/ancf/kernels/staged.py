@@ -8,8 +8,9 @@ take nested stage tuples. Per element: the strain stages (:mod:`ancf.kernels.sta
 treatment's stage type) give E and dE at every point; the law of the point (kernel code, D in
 the local frame, parameters; :mod:`ancf.kernels.laws_numba`) gives S and dS/dE; enhanced modes
 Gamma (q, 6, n_a) are condensed by a local Newton iteration; the sums give F_e (Eq. 21), the
-exact tangent (material + geometric parts, static condensation) and the energy. Same algebra
-as the NumPy stage in ``bound.py`` (tested equal).
+exact tangent (material + geometric parts, static condensation) and the energy. Forces alone
+(and stresses, and the discrete gradient) form no dE: the stages' force functions add S . dE.
+Same algebra as the NumPy stage in ``bound.py`` (tested equal).
 """
 import warnings
 
