@@ -13,7 +13,8 @@ Rows and the ratio each is compared with:
 - Neo-Hooke and Mooney-Rivlin (stress and tangent from C = 2E + I), against the same variant
   with St. Venant-Kirchhoff.
 The rows after the variants run on one thread.
-Writes JSON and prints a table; ratios are best of three runs, from one run of the script.
+Writes JSON and prints a table; times are best of three calls (the variant rows: and of three
+interleaved rounds), ratios from one run of the script.
 """
 import argparse
 import json
@@ -35,6 +36,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--n", type=int, default=32)
     ap.add_argument("--threads", default="1,2", help="thread counts of the variant rows (comma-separated)")
+    ap.add_argument("--rounds", type=int, default=3, help="interleaved rounds of the variant rows")
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "results", "elements.json"))
     args = ap.parse_args(argv)
     mesh = ancf.rectangle(1.0, 1.0, args.n, args.n, 0.01)
@@ -63,10 +65,18 @@ def main(argv=None):
         return r
 
     threads = [min(int(t), numba.config.NUMBA_NUM_THREADS) for t in args.threads.split(",")]
-    for t in dict.fromkeys(threads):
-        for name in ancf.element_names():
-            row(f"{name}, SVK, {t} thread{'s' if t > 1 else ''}", ancf.Model(mesh, steel, element=name),
-                f"P48, SVK, {t} thread{'s' if t > 1 else ''}", threads=t)
+    models = {name: ancf.Model(mesh, steel, element=name) for name in ancf.element_names()}
+    for rnd in range(args.rounds):  # interleaved rounds, the shortest per row: the first rows of a
+        kept = len(rows)            # process run slower (measured: P48 1.7x in its first round)
+        for t in dict.fromkeys([1] + threads):  # the one-thread rows are the other rows' references
+            for name, model in models.items():
+                label = f"{name}, SVK, {t} thread{'s' if t > 1 else ''}"
+                r = row(label, model, f"P48, SVK, {t} thread{'s' if t > 1 else ''}", threads=t)
+                if rnd:
+                    first = next(x for x in rows[:kept] if x["case"] == label)
+                    first["force_s"] = min(first["force_s"], r["force_s"])
+                    first["force_tangent_s"] = min(first["force_tangent_s"], r["force_tangent_s"])
+                    rows.pop()
     row("P48, SVK", ancf.Model(mesh, steel), "P48, SVK")
     m = ancf.Model(mesh, steel)
     row("P48, SVK, fused reference kernel", m, "P48, SVK",
@@ -74,8 +84,8 @@ def main(argv=None):
     row("P48, SVK, 4x4x8 rule", ancf.Model(mesh, steel, order=(4, 4, 8)), "P48, SVK")
     row("P48, laminate [0/45/-45/90]", ancf.Model(mesh, quasi), "P48, SVK, 4x4x8 rule")
     for name in ("P48", "P48ans-eas"):
-        row(f"{name}, Neo-Hooke", ancf.Model(mesh, rubber, element=name), f"{name}, SVK")
-        row(f"{name}, Mooney-Rivlin", ancf.Model(mesh, mr, element=name), f"{name}, SVK")
+        row(f"{name}, Neo-Hooke", ancf.Model(mesh, rubber, element=name), f"{name}, SVK, 1 thread")
+        row(f"{name}, Mooney-Rivlin", ancf.Model(mesh, mr, element=name), f"{name}, SVK, 1 thread")
     index = {r["case"]: r for r in rows}
     for r in rows:
         ref = index[r["against"]]

@@ -69,7 +69,8 @@ def main(argv=None):
         for _ in range(rounds):
             for fuse in (False, True):  # interleaved
                 runs[fuse].append(one_run(model, fuse))
-        assert np.array_equal(runs[True][0][4], runs[False][0][4]), "fused and separate calls differ"
+        a, b, e0 = runs[True][0][4], runs[False][0][4], model.e0  # equal to rounding: forces alone sum
+        assert np.abs(a - b).max() <= 1e-12 * np.abs(b - e0).max(), "fused and separate calls differ"  # in another order
         row = {"elements": n, "element": element}
         for fuse, key in ((False, "separate"), (True, "fused")):
             s = statistics.median(r[0] for r in runs[fuse])
