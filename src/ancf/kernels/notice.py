@@ -19,12 +19,28 @@ def _stderr(text):
 notify = None if os.environ.get("ANCF_COMPILE_NOTICE") == "0" else _stderr
 
 _checked = set()  # (dispatcher id, signature) already looked up in this process
+_known = set()  # (dispatcher id, _shape_key of the arguments) known not to compile
+
+
+def _shape_key(a):
+    """What numba's type of an argument depends on, without asking numba (its typeof of the 20-40
+    arrays of a kernel call took about 1 ms per call, as long as the kernel on a small model)."""
+    if hasattr(a, "dtype") and hasattr(a, "flags"):
+        f = a.flags
+        return (a.dtype.str, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned)
+    if isinstance(a, tuple):
+        return (type(a),) + tuple(_shape_key(x) for x in a)
+    return type(a)
 
 
 def will_compile(dispatcher, args):
     """True when calling ``dispatcher(*args)`` compiles (not in memory, not in the cache).
     False when it does not, or when numba's dispatcher cannot be asked (then nothing is said)."""
     try:
+        fast = (id(dispatcher), tuple(_shape_key(a) for a in args))
+        if fast in _known:
+            return False
+        _known.add(fast)  # from here on this call's types are compiled, or being compiled now
         sig = tuple(dispatcher.typeof_pyval(a) for a in args)
         key = (id(dispatcher), sig)
         if key in _checked or sig in dispatcher.overloads:
