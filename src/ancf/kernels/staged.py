@@ -81,21 +81,24 @@ def _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg, K):
 
 @nb.njit(inline="always")
 def material_tangent(el, dE, C, w, K, CA):
-    """K[el] += dE^T C dE w (upper triangle, plus a few entries just below the diagonal that
-    finish_tangent overwrites); leaves CA = C dE w (6, 48)."""
+    """K[el] += dE^T C dE w (upper triangle, plus the entries just below the diagonal of each
+    odd row that finish_tangent overwrites); leaves CA = C dE w (6, 48). Two rows at a time with
+    their dE columns in scalars: stores into K may alias dE as far as the compiler knows, and
+    reloading them ran the enhanced kernel's tangent 2x slower (measured)."""
     for I in range(6):
         for m in range(48):
             acc = 0.0
             for J in range(6):
                 acc += C[I, J] * dE[J, m]
             CA[I, m] = acc * w
-    for a in range(0, 48, 4):  # four rows at a time: each CA[:, b] is loaded once for all four
+    for a in range(0, 48, 2):
+        x0, x1, x2, x3, x4, x5 = dE[0, a], dE[1, a], dE[2, a], dE[3, a], dE[4, a], dE[5, a]
+        y0, y1, y2 = dE[0, a + 1], dE[1, a + 1], dE[2, a + 1]
+        y3, y4, y5 = dE[3, a + 1], dE[4, a + 1], dE[5, a + 1]
         for b in range(a, 48):
-            for r in range(4):
-                acc = 0.0
-                for I in range(6):
-                    acc += dE[I, a + r] * CA[I, b]
-                K[el, a + r, b] += acc
+            c0, c1, c2, c3, c4, c5 = CA[0, b], CA[1, b], CA[2, b], CA[3, b], CA[4, b], CA[5, b]
+            K[el, a, b] += x0 * c0 + x1 * c1 + x2 * c2 + x3 * c3 + x4 * c4 + x5 * c5
+            K[el, a + 1, b] += y0 * c0 + y1 * c1 + y2 * c2 + y3 * c3 + y4 * c4 + y5 * c5
 
 
 @nb.njit(fastmath=FMA)
