@@ -6,6 +6,7 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
+from .green_numba import inlined
 from .stages import register_stage
 
 #: dS and d rbar/d xi at the quadrature points (e, q, 16, 3), (e, q, 3, 3) and at the tying
@@ -16,7 +17,7 @@ AssumedShearStage = namedtuple("AssumedShearStage", ["dSq", "J0q", "dSt", "J0t",
 # one flat workspace (offsets for nt tying points): tying values vt[t, a] at 2 t + a,
 # variations dt[t, a, m] at 2 nt + 48 (2 t + a) + m, scratch h (3 x 3), the point's own shears
 # vq (2) and variations dq (2, 48), the stresses conjugate to the tied shears Wt[a, t]
-@nb.njit(inline="always")
+@inlined
 def _offsets(nt):
     o_dt = 2 * nt
     o_h = o_dt + 96 * nt
@@ -26,7 +27,7 @@ def _offsets(nt):
     return o_dt, o_h, o_vq, o_dq, o_wt, o_wt + 2 * nt
 
 
-@nb.njit(inline="always")
+@inlined
 def covariant_shear(u, dS, J0, el, p, ws, o_h, o_val, o_var, full):
     """Covariant transverse shears E_a-zeta (a = xi, eta) at point p of element el, without
     cancellation: values at ws[o_val + a], (``full``) variations at ws[o_var + 48 a + m]; h =
@@ -51,12 +52,12 @@ def covariant_shear(u, dS, J0, el, p, ws, o_h, o_val, o_var, full):
                                                         + dS[el, p, k, 2] * (J0[el, p, cc, a] + ws[o_h + 3 * cc + a]))
 
 
-@nb.njit(inline="always")
+@inlined
 def _workspace(d, nq):
     return np.zeros(_offsets(d.dSt.shape[1])[5])
 
 
-@nb.njit(inline="always")
+@inlined
 def _element(d, el, u, ws):
     nt = d.dSt.shape[1]
     o_dt, o_h, _, _, o_wt, end = _offsets(nt)
@@ -66,7 +67,7 @@ def _element(d, el, u, ws):
         ws[i] = 0.0
 
 
-@nb.njit(inline="always")
+@inlined
 def _point(d, el, q, u, ws, E, dE, full):
     N, c = d.N, d.c
     nt = d.dSt.shape[1]
@@ -88,7 +89,7 @@ def _point(d, el, q, u, ws, E, dE, full):
                 dE[I, m] += c[el, a, q, I] * dd
 
 
-@nb.njit(inline="always")
+@inlined
 def _force_point(d, el, q, S_w, ws, f):
     """The stresses conjugate to the tied shears gathered (Wt), and minus the point's own
     covariant shears' share, -s_a d(own E_a-zeta)/de, into f (h = du/dxi of q still at o_h)."""
@@ -109,7 +110,7 @@ def _force_point(d, el, q, S_w, ws, f):
                                            + bz * (J0q[el, q, cc, a] + ws[o_h + 3 * cc + a]))
 
 
-@nb.njit(inline="always")
+@inlined
 def _force_element(d, el, ws, f):
     """f += sum over the tying points of Wt[a, t] d(E_a-zeta at t)/de."""
     nt = d.dSt.shape[1]
@@ -123,7 +124,7 @@ def _force_element(d, el, ws, f):
                 f[el, m] += wt * ws[o_dt + 48 * (2 * t + a) + m]
 
 
-@nb.njit(inline="always")
+@inlined
 def _geometric_point(d, el, q, S_w, ws, Kg):
     N, c, dSq = d.N, d.c, d.dSq
     nt = d.dSt.shape[1]
@@ -139,7 +140,7 @@ def _geometric_point(d, el, q, S_w, ws, Kg):
                 Kg[k, m] -= 0.5 * sa * (dSq[el, q, k, a] * dSq[el, q, m, 2] + dSq[el, q, k, 2] * dSq[el, q, m, a])
 
 
-@nb.njit(inline="always")
+@inlined
 def _geometric_element(d, el, ws, Kg, K):
     dSt = d.dSt
     nt = dSt.shape[1]

@@ -12,13 +12,15 @@ into Kg, the full part of the scaled bending strain into K (its terms in the nod
 Bn (x) d_n summed over the in-plane points as 4 x 4 and 4 x 48 coefficients and formed once,
 the rest as one symmetric rank-2 update per point: half the time of five rank-1 updates). The two element-level functions are
 called, not inlined, into the staged kernels: inlined they triple the compile time (77 + 24 s
-against 49 + 10 s for forces + tangent and stresses, numba 0.68) and run no faster (measured).
+against 49 + 10 s for forces + tangent and stresses, numba 0.68) and run no faster (measured);
+the per-point functions are compiled once and inlined by LLVM (:func:`.green_numba.inlined`).
 """
 from collections import namedtuple
 
 import numba as nb
 import numpy as np
 
+from .green_numba import inlined
 from .stages import register_stage
 
 DirectorStage = namedtuple("DirectorStage", ["Ba", "Bd", "Bdd", "Bn", "Bta", "Btd", "Nsh", "N", "dN", "c", "pidx",
@@ -27,7 +29,7 @@ DirectorStage = namedtuple("DirectorStage", ["Ba", "Bd", "Bdd", "Bn", "Bta", "Bt
 _BEND = (0, 1, 5)
 
 
-@nb.njit(inline="always")
+@inlined
 def _offsets(npt, nt):
     o_a = 0
     o_d = o_a + 6 * npt
@@ -47,12 +49,12 @@ def _offsets(npt, nt):
     return o_a, o_d, o_dd, o_dn, o_at, o_dt, o_sc, o_D0, o_D1, o_V0, o_V1, o_sp, o_sz, o_tmp, end
 
 
-@nb.njit(inline="always")
+@inlined
 def _workspace(d, nq):
     return np.zeros(_offsets(d.N.shape[0], d.Bta.shape[1])[14])
 
 
-@nb.njit(inline="always")
+@inlined
 def _h(B, el, i, u, c):
     """sum_k B[el, i, k] u[el, k, c]."""
     acc = 0.0
@@ -224,7 +226,7 @@ def _element(d, el, u, ws):
                 ws[V1 + 240 + m] = dr * k2 + r1 * 0.5 * (b0 * e1 + f1 * a0 + b1 * e0 + f0 * a1)
 
 
-@nb.njit(inline="always")
+@inlined
 def _point(d, el, q, u, ws, E, dE, full):
     npt, nt = d.N.shape[0], d.Bta.shape[1]
     o = _offsets(npt, nt)
@@ -249,7 +251,7 @@ def _point(d, el, q, u, ws, E, dE, full):
                     dE[I, m] += cAI * row[m]
 
 
-@nb.njit(inline="always")
+@inlined
 def _geometric_point(d, el, q, S_w, ws, Kg):
     npt, nt = d.N.shape[0], d.Bta.shape[1]
     o = _offsets(npt, nt)
@@ -263,7 +265,7 @@ def _geometric_point(d, el, q, S_w, ws, Kg):
         ws[o[12] + 6 * p + A] += z * s
 
 
-@nb.njit(inline="always")
+@inlined
 def _force_element(d, el, ws, f):
     """f += sum_p (s_p . V0[p] + s_z,p . V1[p]), the covariant stresses gathered by
     ``geometric_point`` (which serves as ``force_point``)."""
@@ -281,7 +283,7 @@ def _force_element(d, el, ws, f):
                     f[el, m] += a1 * ws[V1 + 48 * A + m]
 
 
-@nb.njit(inline="always")
+@inlined
 def _sym(Kg, w, X, Y):
     """Kg += w (X (x) Y + Y (x) X), upper triangle; X, Y 16-vectors."""
     for k in range(16):

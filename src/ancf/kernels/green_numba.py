@@ -6,6 +6,14 @@ import numba as nb
 FMA = {"contract"}
 
 
+def inlined(fn):
+    """``fn`` compiled once as a function of its own that LLVM inlines into each kernel calling
+    it (``forceinline``). numba's own inlining (``inline="always"``) types and lowers the body
+    again at every call site of every kernel; for the assumed-shear and director stages that
+    was most of the kernels' compile time, and the LLVM-inlined form runs as fast (measured)."""
+    return nb.njit(forceinline=True, fastmath=FMA)(fn)
+
+
 @nb.njit(inline="always")
 def gradient(u, T, el, q, out):
     """out[c, j] = sum_k u[el, k, c] T[el, q, k, j]: the gradient of the displacement u along

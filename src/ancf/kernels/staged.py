@@ -22,7 +22,7 @@ from ..elements.bound import MAXIT, TOL
 from .green_numba import FMA, finish_tangent
 from .laws_numba import SCRATCH, discrete_gradient, law_point
 from .notice import announce
-from .stages import (stage_element, stage_force_element, stage_force_point, stage_geometric_element,
+from .stages import (Green, Skip, stage_element, stage_force_element, stage_force_point, stage_geometric_element,
                      stage_geometric_point, stage_point, stage_workspace)
 
 
@@ -228,13 +228,21 @@ def _response(s0, s1, s2, s3, u, dV, index, code, Dt, P, tangent, f, K, W):
             finish_tangent(K, Kg, el)
 
 
-def _twins(element):
-    """An element function compiled twice: inlined into a kernel's parallel loop (numba's
-    non-aliasing body) and as a cached call for the kernel's serial twin, which compiles in about
-    half the time; on one thread it takes 1.0-1.05x the parallel form's time for P48ans-eas,
-    1.2x (discrete gradient) and 1.4x (stresses, milliseconds) for P48 (measured). Used where one
-    thread is the rule (small models, the test suite): :func:`_threaded` picks the twin."""
-    return nb.njit(inline="always")(element), nb.njit(fastmath=FMA, cache=True)(element)
+def _element_call(element):
+    """An element function compiled once, as a call, for a kernel's parallel loop and its serial
+    twin alike. Inlined into the parallel loop (numba's non-aliasing body) it was typed twice per
+    kernel (the loop index is int64 outside the loop body, uint64 inside) and compiled again for
+    the twin: the P48ans-eas kernels compiled in 166 s instead of 70 s, at the same speed (within
+    the noise of one run, measured). The loops pass the index as int64, so both share one
+    compile. :func:`_threaded` picks the twin."""
+    return nb.njit(fastmath=FMA, cache=True)(element)
+
+
+def _element_inline(element):
+    """The same element function inlined by numba into a parallel loop, for the chains of Green
+    stages alone (P48, P48ps), which compile in seconds: there the non-aliasing loop body runs the
+    forces on two threads 1.3x faster than the call (measured); :func:`_parallel` picks it."""
+    return nb.njit(inline="always")(element)
 
 
 @nb.njit(parallel=True, fastmath=FMA, cache=True)
@@ -242,13 +250,12 @@ def _response_enhanced(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, 
     """With enhanced modes Gamma (q, 6, n_a): all strains first, the parameters condensed, then
     the sums with the enhanced strain and the static condensation of the tangent."""
     for ie in nb.prange(dV.shape[0]):
-        _enhanced_inline(s0, s1, s2, s3, ie, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status)
+        _enhanced_call(s0, s1, s2, s3, np.int64(ie), u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status)
 
 
 @nb.njit(fastmath=FMA, cache=True)
 def _response_enhanced_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status):
-    """The same on one thread, the element a call (:func:`_twins`; P48ans-eas: compiles in 24 s
-    instead of 42 s)."""
+    """The same on one thread (:func:`_element_call`)."""
     for el in range(dV.shape[0]):
         _enhanced_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangent, f, K, W, status)
 
@@ -316,7 +323,7 @@ def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangen
     finish_tangent(K, Kg, el)
 
 
-_enhanced_inline, _enhanced_call = _twins(_enhanced_element)
+_enhanced_call = _element_call(_enhanced_element)
 
 
 @nb.njit(parallel=True, fastmath=FMA, cache=True)
@@ -325,14 +332,14 @@ def _stresses(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, f
     """Strains and stresses at every point and, with ``forces``, F_e and the energy (forces alone:
     no dE is formed, the stages' force functions add S . dE)."""
     for ie in nb.prange(dV.shape[0]):
-        _stresses_inline(s0, s1, s2, s3, ie, u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out,
+        _stresses_call(s0, s1, s2, s3, np.int64(ie), u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out,
                          alpha_out, f, W, status)
 
 
 @nb.njit(fastmath=FMA, cache=True)
 def _stresses_serial(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out, alpha_out,
                      f, W, status):
-    """The same on one thread, the element a call (:func:`_twins`)."""
+    """The same on one thread (:func:`_element_call`)."""
     for el in range(dV.shape[0]):
         _stresses_call(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out,
                        alpha_out, f, W, status)
@@ -353,32 +360,32 @@ def _stresses_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_
     C = np.empty((6, 6))
     L = np.empty(SCRATCH)
     Eall = np.empty((nq, 6))
-    for q in range(nq):
-        _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE, False)
-        if na == 0:  # one pass
-            _stress_point(s0, s1, s2, s3, el, q, E, dV, index, code, Dt, P, forces, E_out, S_out, f, W, S, C, L,
-                          w0, w1, w2, w3)
-        else:
-            for I in range(6):
-                Eall[q, I] = E[I]
-    if na > 0:
-        if given:
-            for q in range(nq):
-                for I in range(6):
-                    for a in range(na):
-                        Eall[q, I] += Gam[q, I, a] * alpha_in[el, a]
-        else:
-            alpha = np.zeros(na)
-            status[el] = condense(Eall, Gam, dV[el], index[el], code, Dt, P, alpha)
-            if status[el] < 0:
-                return
-            for a in range(na):
-                alpha_out[el, a] = alpha[a]
+    # one pass without enhanced modes; with them the strains first, then the condensed parameters
+    # and the laws (one call site of each stage function: each site is compiled on its own)
+    for p in range(1 if na == 0 else 2):
+        if p == 1:
+            if given:
+                for q in range(nq):
+                    for I in range(6):
+                        for a in range(na):
+                            Eall[q, I] += Gam[q, I, a] * alpha_in[el, a]
+            else:
+                alpha = np.zeros(na)
+                status[el] = condense(Eall, Gam, dV[el], index[el], code, Dt, P, alpha)
+                if status[el] < 0:
+                    return
+                for a in range(na):
+                    alpha_out[el, a] = alpha[a]
         for q in range(nq):
-            if forces:  # the stages' point state of q again (their force functions read it)
+            if p == 0 or forces:  # again in the second pass: the force functions read q's point state
                 _point(s0, s1, s2, s3, el, q, u, w0, w1, w2, w3, E, dE, False)
-            for I in range(6):
-                E[I] = Eall[q, I]
+            if p == 0 and na > 0:
+                for I in range(6):
+                    Eall[q, I] = E[I]
+                continue
+            if p == 1:
+                for I in range(6):
+                    E[I] = Eall[q, I]
             _stress_point(s0, s1, s2, s3, el, q, E, dV, index, code, Dt, P, forces, E_out, S_out, f, W, S, C, L,
                           w0, w1, w2, w3)
     if forces:
@@ -402,13 +409,23 @@ def _stress_point(s0, s1, s2, s3, el, q, E, dV, index, code, Dt, P, forces, E_ou
         _force_point(s0, s1, s2, s3, el, q, S, w0, w1, w2, w3, f)
 
 
-_stresses_inline, _stresses_call = _twins(_stresses_element)
+_stresses_call = _element_call(_stresses_element)
+_stresses_inline = _element_inline(_stresses_element)
+
+
+@nb.njit(parallel=True, fastmath=FMA, cache=True)
+def _stresses_light(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out, alpha_out,
+                    f, W, status):
+    """:func:`_stresses` with the element inlined (:func:`_element_inline`)."""
+    for ie in nb.prange(dV.shape[0]):
+        el = ie  # the stages inline with a parameter named el: keep the loop index apart
+        _stresses_inline(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out,
+                         alpha_out, f, W, status)
 
 
 @nb.njit(fastmath=FMA)
 def _state_strains(s0, s1, s2, s3, el, u, w0, w1, w2, w3, Eall, dE):
-    """The strains (q, 6) of element el at displacement u (a call, not inlined: inlining the
-    stages more than once in one parallel loop trips numba's loop-index check)."""
+    """The strains (q, 6) of element el at displacement u (a call: one compile for both states)."""
     E = np.empty(6)
     _element(s0, s1, s2, s3, el, u, w0, w1, w2, w3)
     for q in range(Eall.shape[0]):
@@ -421,12 +438,12 @@ def _state_strains(s0, s1, s2, s3, el, u, w0, w1, w2, w3, Eall, dE):
 def _algorithmic(s0, s1, s2, s3, ua, ub, um, dV, index, code, Dt, P, Gam, f, status):
     """The discrete gradient's forces (Model.algorithmic_forces)."""
     for ie in nb.prange(dV.shape[0]):
-        _algorithmic_inline(s0, s1, s2, s3, ie, ua, ub, um, dV, index, code, Dt, P, Gam, f, status)
+        _algorithmic_call(s0, s1, s2, s3, np.int64(ie), ua, ub, um, dV, index, code, Dt, P, Gam, f, status)
 
 
 @nb.njit(fastmath=FMA, cache=True)
 def _algorithmic_serial(s0, s1, s2, s3, ua, ub, um, dV, index, code, Dt, P, Gam, f, status):
-    """The same on one thread, the element a call (:func:`_twins`)."""
+    """The same on one thread (:func:`_element_call`)."""
     for el in range(dV.shape[0]):
         _algorithmic_call(s0, s1, s2, s3, el, ua, ub, um, dV, index, code, Dt, P, Gam, f, status)
 
@@ -472,11 +489,33 @@ def _algorithmic_element(s0, s1, s2, s3, el, ua, ub, um, dV, index, code, Dt, P,
     _force_element(s0, s1, s2, s3, el, w0, w1, w2, w3, f)
 
 
-_algorithmic_inline, _algorithmic_call = _twins(_algorithmic_element)
+_algorithmic_call = _element_call(_algorithmic_element)
+_algorithmic_inline = _element_inline(_algorithmic_element)
+
+
+@nb.njit(parallel=True, fastmath=FMA, cache=True)
+def _algorithmic_light(s0, s1, s2, s3, ua, ub, um, dV, index, code, Dt, P, Gam, f, status):
+    """:func:`_algorithmic` with the element inlined (:func:`_element_inline`)."""
+    for ie in nb.prange(dV.shape[0]):
+        el = ie
+        _algorithmic_inline(s0, s1, s2, s3, el, ua, ub, um, dV, index, code, Dt, P, Gam, f, status)
 
 
 def _laws(laws):
     return laws.index, laws.code, laws.D, laws.params
+
+
+def _light(sd):
+    """Whether a treatment's stages are Green strain stages alone (the rest empty)."""
+    return all(isinstance(d, (Green, Skip)) for d in sd)
+
+
+def _parallel(sd, call, light, serial):
+    """The kernel to run: the serial twin on one thread, else the parallel form (with the element
+    inlined for the light chains)."""
+    if not _threaded():
+        return serial
+    return light if _light(sd) else call
 
 
 def _threaded():
@@ -486,8 +525,9 @@ def _threaded():
 
 
 #: compile times of the kernels from a cold cache on a 2-core machine [s] (for the notice)
-COMPILE_SECONDS = {_response: 15.0, _response_enhanced: 45.0, _response_enhanced_serial: 25.0,
-                   _stresses: 15.0, _stresses_serial: 8.0, _algorithmic: 20.0, _algorithmic_serial: 10.0}
+COMPILE_SECONDS = {_response: 15.0, _response_enhanced: 45.0, _response_enhanced_serial: 45.0,
+                   _stresses: 20.0, _stresses_light: 20.0, _stresses_serial: 20.0,
+                   _algorithmic: 20.0, _algorithmic_light: 15.0, _algorithmic_serial: 20.0}
 
 
 def _run(kernel, what, label, args):
@@ -529,7 +569,7 @@ def _evaluate(sd, tables, laws, Gam, e_el, alpha, forces, label):
     f = np.zeros((ne if forces else 1, 48))
     W = np.zeros(ne if forces else 1)
     status = np.zeros(ne, dtype=np.int64)
-    _run(_stresses if _threaded() else _stresses_serial, "stresses and forces", label,
+    _run(_parallel(sd, _stresses, _stresses_light, _stresses_serial), "stresses and forces", label,
          (*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, forces, E, S, alpha_out, f, W, status))
     return E, S, alpha_out, f, W, status
 
@@ -548,6 +588,6 @@ def algorithmic(sd, tables, laws, Gam, ea_el, eb_el, label=""):
     ub = np.ascontiguousarray(eb_el - tables.e0_el)
     f = np.zeros((ne, 48))
     status = np.zeros(ne, dtype=np.int64)
-    _run(_algorithmic if _threaded() else _algorithmic_serial, "discrete-gradient forces", label,
+    _run(_parallel(sd, _algorithmic, _algorithmic_light, _algorithmic_serial), "discrete-gradient forces", label,
          (*sd, ua, ub, np.ascontiguousarray(0.5 * (ua + ub)), tables.dV, *_laws(laws), Gam, f, status))
     return f.reshape(ne, 16, 3), status
