@@ -28,6 +28,8 @@ from .base import get_element
 
 #: enhanced-parameter condensation: |d alpha| <= TOL (|alpha| + max |E|) per element, at most MAXIT steps
 TOL, MAXIT = 1e-12, 30
+#: the condensation status of an element whose K_aa is exactly singular (other failures: -1)
+SINGULAR = -2
 #: discrete gradient: the Gonzalez correction is applied where |E_b - E_a| exceeds this
 DG_THRESHOLD = 1e-7
 
@@ -419,6 +421,8 @@ class ElementSet:
         cannot carry, e.g. det C <= 0, as in a diverging Newton iterate) get NaN in ``arrays``: the
         solvers take a non-finite residual as a failed iteration and cut the step."""
         bad = np.asarray(status) < 0
+        if bad.any() and (np.asarray(status) == SINGULAR).any():  # the compiled kernels' singular K_aa
+            raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
         if bad.any():
             for a in arrays:
                 if a is not None:

@@ -18,8 +18,8 @@ import numba as nb
 import numpy as np
 from numba.core.errors import NumbaIRAssumptionWarning
 
-from ..elements.bound import MAXIT, TOL
-from .green_numba import FMA, finish_tangent
+from ..elements.bound import MAXIT, SINGULAR, TOL
+from .green_numba import FMA, finish_tangent, solve_small
 from .laws_numba import SCRATCH, discrete_gradient, law_point
 from .notice import announce
 from .stages import (Green, Skip, stage_element, stage_force_element, stage_force_point, stage_geometric_element,
@@ -106,7 +106,7 @@ def condense(Eall, Gam, w, idx, code, Dt, P, alpha):
     """alpha with sum_q w_q Gamma_q^T S(E_q + Gamma_q alpha) = 0 by Newton from alpha = 0 (one
     step when every point's law is linear; else until |d alpha| <= TOL (|alpha| + max |E|)),
     halving a step that leads to non-finite stresses; Eall (q, 6) becomes the enhanced strain.
-    Returns the number of steps, or -1."""
+    Returns the number of steps, -1, or SINGULAR (K_aa exactly singular)."""
     nq, na = Gam.shape[0], Gam.shape[2]
     E0 = Eall.copy()
     emax = 0.0  # the strain scale of the element: alpha is a strain
@@ -156,7 +156,10 @@ def condense(Eall, Gam, w, idx, code, Dt, P, alpha):
             continue
         if it == MAXIT:
             break
-        d = -np.linalg.solve(Kaa, r)
+        x, regular = solve_small(Kaa, r.reshape((na, 1)))
+        if not regular:
+            return SINGULAR
+        d = -x[:, 0]
         dmax = 0.0
         amax = 0.0
         for a in range(na):
@@ -313,7 +316,10 @@ def _enhanced_element(s0, s1, s2, s3, el, u, dV, index, code, Dt, P, Gam, tangen
                         acc += Gam[q, I, a] * C[I, J] * Gam[q, J, b]
                 Kaa[a, b] += acc * w
     _geometric_element(s0, s1, s2, s3, el, w0, w1, w2, w3, Kg, K)
-    X = np.linalg.solve(Kaa, Kea.T.copy())  # static condensation: K - K_ea K_aa^-1 K_ae
+    X, regular = solve_small(Kaa, Kea.T.copy())  # static condensation: K - K_ea K_aa^-1 K_ae
+    if not regular:
+        status[el] = SINGULAR
+        return
     for a in range(48):
         for b in range(a, 48):
             acc = 0.0
