@@ -10,7 +10,8 @@ the local frame, parameters; :mod:`ancf.kernels.laws_numba`) gives S and dS/dE; 
 Gamma (q, 6, n_a) are condensed by a local Newton iteration; the sums give F_e (Eq. 21), the
 exact tangent (material + geometric parts, static condensation) and the energy. Forces alone
 (and stresses, and the discrete gradient) form no dE: the stages' force functions add S . dE.
-Same algebra as the NumPy stage in ``bound.py`` (tested equal).
+Same algebra as the NumPy stage in ``bound.py`` (tested equal). How the kernels are split for
+compile time (one compiled element function per kernel kind): docs/formulation.md.
 """
 import warnings
 
@@ -235,9 +236,10 @@ def _element_call(element):
     """An element function compiled once, as a call, for a kernel's parallel loop and its serial
     twin alike. Inlined into the parallel loop (numba's non-aliasing body) it was typed twice per
     kernel (the loop index is int64 outside the loop body, uint64 inside) and compiled again for
-    the twin: the P48ans-eas kernels compiled in 166 s instead of 70 s, at the same speed (within
-    the noise of one run, measured). The loops pass the index as int64, so both share one
-    compile. :func:`_threaded` picks the twin."""
+    the twin. The loops pass the index as int64, so both share one compile: with the stages
+    compiled once (:func:`.green_numba.inlined`), P48ans-eas's six kernels compile in 96 s instead
+    of 209 s (one run of benchmarks/bench_compile.py), at the same speed on one thread and
+    1.02-1.10x on two (measured). :func:`_threaded` picks the twin."""
     return nb.njit(fastmath=FMA, cache=True)(element)
 
 
