@@ -420,8 +420,9 @@ class ElementSet:
         """Elements whose enhanced parameters did not converge (status < 0: a strain state the law
         cannot carry, e.g. det C <= 0, as in a diverging Newton iterate) get NaN in ``arrays``: the
         solvers take a non-finite residual as a failed iteration and cut the step."""
-        bad = np.asarray(status) < 0
-        if bad.any() and (np.asarray(status) == SINGULAR).any():  # the compiled kernels' singular K_aa
+        status = np.asarray(status)
+        bad = status < 0
+        if bad.any() and (status == SINGULAR).any():  # the compiled kernels' singular K_aa
             raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
         if bad.any():
             for a in arrays:

@@ -245,7 +245,7 @@ def _element_call(element):
 
 def _element_inline(element):
     """The same element function inlined by numba into a parallel loop, for the chains of Green
-    stages alone (P48, P48ps), which compile in seconds: there the non-aliasing loop body runs the
+    stages alone (P48, P48ps), whose kernels compile quickly: there the non-aliasing loop body runs the
     forces on two threads 1.3x faster than the call (measured); :func:`_parallel` picks it."""
     return nb.njit(inline="always")(element)
 
@@ -340,8 +340,8 @@ def _stresses(s0, s1, s2, s3, u, dV, index, code, Dt, P, Gam, alpha_in, given, f
     """Strains and stresses at every point and, with ``forces``, F_e and the energy (forces alone:
     no dE is formed, the stages' force functions add S . dE)."""
     for ie in nb.prange(dV.shape[0]):
-        _stresses_call(s0, s1, s2, s3, np.int64(ie), u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out, S_out,
-                         alpha_out, f, W, status)
+        _stresses_call(s0, s1, s2, s3, np.int64(ie), u, dV, index, code, Dt, P, Gam, alpha_in, given, forces, E_out,
+                       S_out, alpha_out, f, W, status)
 
 
 @nb.njit(fastmath=FMA, cache=True)
