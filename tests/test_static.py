@@ -246,14 +246,14 @@ def test_full_newton_evaluates_each_state_once_with_the_same_result(monkeypatch)
 
 
 def test_auto_newton_keeps_the_factorisation_and_reaches_the_full_newton_state():
-    """newton="auto" (the default) in statics reuses factorisations across iterations and load
-    steps and ends at the state full Newton finds (to the tolerance's consequence on positions)."""
+    """newton="auto" in statics reuses factorisations across iterations and load steps and ends
+    at the state full Newton (the default) finds (to the tolerance's consequence on positions)."""
     mesh, model, EI = cantilever_strip(8)
     model.add_end_moment(mesh.edge("x1"), 0.5 * np.pi * EI, (0, -1, 0))
     full = model.solve_static(steps=4, newton="full")
     mesh2, model2, _ = cantilever_strip(8)
     model2.add_end_moment(mesh2.edge("x1"), 0.5 * np.pi * EI, (0, -1, 0))
-    auto = model2.solve_static(steps=4)
+    auto = model2.solve_static(steps=4, newton="auto")
     assert auto.counters.factorizations < full.counters.factorizations
     np.testing.assert_allclose(auto.e, full.e, atol=1e-9)
 

@@ -75,13 +75,15 @@ class StaticProblem:
 
 
 def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=30, max_cuts=12,
-                 callback=None, e_start=None, system=None, linear_solver=None, threads=None, newton="auto",
+                 callback=None, e_start=None, system=None, linear_solver=None, threads=None, newton="full",
                  progress=None, raise_on_failure=True, backend=None, adaptive=True, line_search=False,
                  target_iterations=None, max_iter_adaptive=None, rotation_limit=None):
     """Solve the static problem of ``model``; see :meth:`ancf.Model.solve_static`.
 
-    Newton on the exact tangent (elastic plus load stiffness; ``newton="auto"`` keeps a
-    factorisation while it converges fast, "full" refreshes it every iteration) for load
+    Newton on the exact tangent (elastic plus load stiffness; ``newton="full"``, the default,
+    refreshes it every iteration, "auto" keeps a factorisation while it converges fast: thin
+    plates in large rotation overshoot after a stale correction, and full Newton ran the static
+    cases of benchmarks/bench_defaults.py 1.0-1.25x faster) for load
     factors from 0 to 1; converged when ||R_free|| <= rtol max(||F_ext||, ||F_e||), or when the
     Newton increment reaches round-off, ||du||_inf <= dtol max(1, |e|_inf), with the residual
     below sqrt(rtol) (absolute coordinates resolve positions to ~1e-16 of the model size,

@@ -17,7 +17,12 @@ import numpy as np
 #: thin plates in large rotation need several corrections at any step size (the roll-up of a
 #: 64 x 1 strip: 7 a step at L/H = 100, 14 at L/H = 1000). A smaller aim only shrinks the
 #: steps: that roll-up in 70 steps and 427 corrections aiming at 6, 9 and 114 aiming at 15.
-TARGET_ITERATIONS = {"full": 15, "modified": 20, "auto": 15}
+#: Full Newton (the static default) aims at 25: on the static cases of
+#: benchmarks/bench_defaults.py (P48ans-eas: Sze's end-loaded cantilever 7 x 1, the roll-up
+#: 10 x 1, the pull-out cylinder 8 x 8, the slit annulus 7 x 35) it took 32, 102, 61 and 115
+#: corrections against 39, 118, 67 and 131 aiming at 15, and 31-37, 101-139, 60-61 and 115-200
+#: at 20-30 with other step limits (one run each).
+TARGET_ITERATIONS = {"full": 25, "modified": 20, "auto": 15}
 
 #: gradient change (about a rotation in rad) of the first step's linear predictor
 ROTATION_LIMIT = 0.3

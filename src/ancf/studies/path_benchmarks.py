@@ -11,7 +11,12 @@
   free, P_max = 3000 N on the whole roof; a quarter is modelled (symmetry planes x = 0, y = 0);
 - the slit annular plate under a lifting line force (Sze, Liu & Lo 2004, sect. 3.3): inner radius 6,
   outer 10, h = 0.03, E = 21e6, nu = 0, clamped along one side of the slit, line force 0.8 per
-  unit length on the other.
+  unit length on the other;
+- the cantilever under an end shear force (Sze, Liu & Lo 2004, sect. 3.1): length 10, width 1,
+  h = 0.1, E = 1.2e6, nu = 0, P_max = 4 on the free end;
+- the pulled-out open cylinder (sect. 3.5): radius 4.953, length 10.35, h = 0.094,
+  E = 10.5e6, nu = 0.3125, two opposite radial forces P_max = 40000 pulling at mid-length; an
+  eighth is modelled (symmetry planes x = 0, z = 0, y = 0).
 
 Published paths: Sze, Liu & Lo (2004), "Popular benchmark problems for geometric nonlinear
 analysis of shells", Finite Elements in Analysis and Design 40, 1551-1569: Table 4a (slit
@@ -138,6 +143,40 @@ def roof(h=12.7, n=8, element="P48ans-eas"):
     model.fix(hinge, "r")
     C = int(np.intersect1d(crown, mid)[0])
     model.add_point_force(C, (0.0, 0.0, -ROOF["P"] / 4))
+    return model, C
+
+
+def end_shear_cantilever(n=7, element="P48ans-eas", P=4.0):
+    """Sze's cantilever under an end shear force P (z), n x 1 elements, clamped at x = 0, P
+    shared equally by the end nodes. Returns (model, tip node)."""
+    mesh = rectangle(10.0, 1.0, n, 1, 0.1)
+    model = Model(mesh, Material(1.2e6, 0.0), element=element)
+    model.fix(mesh.edge("x0"), "all")
+    end = mesh.edge("x1")
+    for node in end:
+        model.add_point_force(int(node), (0.0, 0.0, P / len(end)))
+    return model, int(end[0])
+
+
+def pullout_cylinder(n=8, element="P48ans-eas", P=40000.0):
+    """An eighth of the pulled-out open cylinder on n x n elements (arc x axis): the arc from the
+    load line (x = 0, z = R) to z = 0 and the half length from the mid-section y = 0 to the free
+    end; a quarter of P pulling outwards (+z) at the load point. Returns (model, load node)."""
+    R, L, h = 4.953, 10.35, 0.094
+    panel = cylindrical_panel(R, np.pi / 2, L / 2, n, n, h)  # centred on the crown: turn it by pi / 4
+    c = s = np.sqrt(0.5)
+    e0 = panel.e0 @ np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]).T
+    mesh = Mesh(e0[:, 0], panel.elements, h, e0, panel.J)
+    model = Model(mesh, Material(10.5e6, 0.3125), element=element)
+    X = mesh.nodes
+    top = np.flatnonzero(np.abs(X[:, 0]) < 1e-9 * R)  # plane x = 0: r_x along x, r_z along z
+    side = np.flatnonzero(np.abs(X[:, 2]) < 1e-9 * R)  # plane z = 0: r_x along -z, r_z along x
+    mid = np.flatnonzero(np.abs(X[:, 1]) < 1e-9 * R)
+    model.fix(top, ["r1", "ry1", "rz1", "rx2", "rx3"])  # coordinates odd under x -> -x
+    model.fix(side, ["r3", "ry3", "rz3", "rx1", "rx2"])  # odd under z -> -z
+    model.fix(mid, ["r2", "rx2", "rz2", "ry1", "ry3"])  # odd under y -> -y
+    C = int(np.intersect1d(top, mid)[0])
+    model.add_point_force(C, (0.0, 0.0, P / 4))
     return model, C
 
 
