@@ -1,12 +1,14 @@
-"""The compiled kernels' parallel element loops give the results of one thread (the suite runs
-on one thread, see conftest.py; this runs a separate process on two). Slow on a fresh machine:
-it compiles the parallel forms of the kernels that have a serial twin (enhanced strains,
-stresses, discrete gradient; ~1 min), which nothing else in the default run needs (small models
-run the twins)."""
+"""The compiled kernels' parallel element loops give the results of one thread bit for bit (the
+suite runs on one thread, see conftest.py; this runs a separate process on two): the solvers
+choose the kernels' thread count by their timings (ancf.kernels.staged.adaptive), which must
+not change a result. Slow on a fresh machine: it compiles the parallel forms of the kernels
+that have a serial twin (enhanced strains, stresses, discrete gradient; ~1 min), which nothing
+else in the default run needs (the suite runs the twins)."""
 import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 CODE = r"""
@@ -28,6 +30,18 @@ for element in ("P48", "P48ans-eas"):
             S = model.strains_and_stresses(e)[1]  # the stress kernel
         rows[threads] = (F, K.toarray(), Fd, S)
     out[element] = [float(np.abs(a - b).max() / np.abs(a).max()) for a, b in zip(rows[1], rows[2])]
+# a static solve with the default threads (kernels by their timings: some calls on one thread,
+# some on two) against one thread throughout (PARDISO on one thread in both at this size)
+from ancf.kernels import staged
+for element in ("P48", "P48ans", "P48ans-eas"):
+    states = []
+    for threads in (None, 1):
+        mesh = ancf.rectangle(1.0, 0.1, 8, 1, 0.01)
+        model = ancf.Model(mesh, ancf.Material(2.1e11, 0.3), element=element).fix(mesh.edge("x0"), "all")
+        model.add_end_moment(mesh.edge("x1"), 0.25 * np.pi * 2.1e11 * 0.1 * 1e-6 / 12, (0, -1, 0))
+        states.append(model.solve_static(steps=2, threads=threads).e)
+    out["solve " + element] = [float(np.abs(states[0] - states[1]).max())]
+out["timed"] = sorted({len(t.seconds) for t in staged._timings.values()})
 print(json.dumps(out))
 """
 
@@ -40,5 +54,31 @@ def test_two_threads_give_the_one_thread_results():
     done = subprocess.run([sys.executable, "-c", CODE], env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     import json
-    for element, diffs in json.loads(done.stdout).items():
-        assert max(diffs) < 1e-13, (element, diffs)
+    out = json.loads(done.stdout)
+    assert out.pop("timed") == [2]  # the default solves timed their kernels on one and two threads
+    for element, diffs in out.items():
+        assert max(diffs) == 0.0, (element, diffs)
+
+
+def test_kernel_threads_follow_the_timings():
+    """The adaptive choice: each count once, then the faster, the other again after 4, 8, ...
+    calls; a probe that finds the other count faster switches and looks again soon."""
+    pytest.importorskip("numba")
+    from ancf.kernels.staged import _Timing
+    t = _Timing()
+    assert t.pick(2) == 2
+    t.record(2, 2, 1.0)
+    assert t.pick(2) == 1
+    t.record(1, 2, 3.0)  # two threads faster
+    picks = []
+    for _ in range(40):
+        c = t.pick(2)
+        picks.append(c)
+        t.record(c, 2, 1.0 if c == 2 else 3.0)
+    probes = [i for i, c in enumerate(picks) if c == 1]
+    assert probes and all(b - a >= 4 for a, b in zip(probes, probes[1:]))  # rare, and rarer
+    assert np.diff(probes).tolist() == sorted(np.diff(probes).tolist())
+    for _ in range(8):  # the machine becomes busy: two threads now slow
+        c = t.pick(2)
+        t.record(c, 2, 20.0 if c == 2 else 3.0)
+    assert t.pick(2) == 1

@@ -60,7 +60,9 @@ def will_compile(dispatcher, args):
 
 def announce(dispatcher, args, what, seconds):
     """Say in one line that ``what`` compiles now (about ``seconds`` [s] on a 2-core machine),
-    once, if calling ``dispatcher(*args)`` will compile."""
-    if notify is not None and will_compile(dispatcher, args):
+    once, if calling ``dispatcher(*args)`` will compile; returns whether it will."""
+    compiles = will_compile(dispatcher, args)
+    if notify is not None and compiles:
         notify(f"ancf: compiling {what} for this machine (about {seconds:.0f} s, once: later runs load it "
                "from the cache)")
+    return compiles

@@ -13,6 +13,8 @@ exact tangent (material + geometric parts, static condensation) and the energy. 
 Same algebra as the NumPy stage in ``bound.py`` (tested equal). How the kernels are split for
 compile time (one compiled element function per kernel kind): docs/formulation.md.
 """
+import threading
+import time
 import warnings
 
 import numba as nb
@@ -239,7 +241,7 @@ def _element_call(element):
     the twin. The loops pass the index as int64, so both share one compile: with the stages
     compiled once (:func:`.green_numba.inlined`), P48ans-eas's six kernels compile in 96 s instead
     of 209 s (one run of benchmarks/bench_compile.py), at the same speed on one thread and
-    1.02-1.10x on two (measured). :func:`_threaded` picks the twin."""
+    1.02-1.10x on two (measured). :func:`_run` picks the twin."""
     return nb.njit(fastmath=FMA, cache=True)(element)
 
 
@@ -518,18 +520,9 @@ def _light(sd):
     return all(isinstance(d, (Green, Skip)) for d in sd)
 
 
-def _parallel(sd, call, light, serial):
-    """The kernel to run: the serial twin on one thread, else the parallel form (with the element
-    inlined for the light chains)."""
-    if not _threaded():
-        return serial
+def _parallel(sd, call, light):
+    """The parallel form of a kernel: with the element inlined for the light chains."""
     return light if _light(sd) else call
-
-
-def _threaded():
-    """Whether the kernels with a serial twin run their parallel form: numba set to more than one
-    thread (the solvers set it by problem size, :func:`ancf.solvers.linear.threads_for`)."""
-    return nb.get_num_threads() > 1
 
 
 #: compile times of the kernels from a cold cache on a 2-core machine [s] (for the notice)
@@ -538,10 +531,89 @@ COMPILE_SECONDS = {_response: 15.0, _response_enhanced: 45.0, _response_enhanced
                    _algorithmic: 20.0, _algorithmic_light: 15.0, _algorithmic_serial: 20.0}
 
 
-def _run(kernel, what, label, args):
-    """Call a kernel, saying first in one line when the call compiles (:mod:`.notice`)."""
-    announce(kernel, args, f"the {label + ' ' if label else ''}{what} kernel", COMPILE_SECONDS[kernel])
-    kernel(*args)
+class _Timing:
+    """Seconds per call of one kernel on one element count, by thread count (a running mean),
+    and when to try the count that is not the faster one again."""
+
+    FIRST_GAP, MAX_GAP = 4, 128
+
+    def __init__(self):
+        self.seconds = {}
+        self.calls = 0
+        self.gap = self.FIRST_GAP
+        self.probe_at = self.FIRST_GAP
+
+    def pick(self, n):
+        """The thread count of the next call, 1 or n: each once, then the faster one, the other
+        again after 4, 8, ... 128 calls (so a machine that becomes busy, or quiet, is noticed)."""
+        if n not in self.seconds:
+            return n
+        if 1 not in self.seconds:
+            return 1
+        best = 1 if self.seconds[1] <= self.seconds[n] else n
+        self.calls += 1
+        if self.calls >= self.probe_at:
+            self.gap = min(2 * self.gap, self.MAX_GAP)
+            self.probe_at = self.calls + self.gap
+            return n if best == 1 else 1
+        return best
+
+    def record(self, count, n, seconds):
+        before = None if len(self.seconds) < 2 else (1 if self.seconds[1] <= self.seconds[n] else n)
+        old = self.seconds.get(count)
+        self.seconds[count] = seconds if old is None else 0.5 * (old + seconds)
+        if before is not None and before != (1 if self.seconds[1] <= self.seconds[n] else n):
+            self.gap = self.FIRST_GAP  # the faster count changed: look again soon
+            self.probe_at = self.calls + self.gap
+
+
+_timings = {}
+_auto = threading.local()
+
+
+class adaptive:
+    """Context: the kernels called inside choose their thread count, one thread or numba's
+    current count, by the time their calls take (:class:`_Timing`, per kernel and element
+    count). The results do not depend on it: every element is computed by the same code on any
+    thread count (bit for bit, tested). ``on=False``: the count set in numba is used as is."""
+
+    def __init__(self, on=True):
+        self.on = bool(on)
+
+    def __enter__(self):
+        self._outer = getattr(_auto, "on", False)
+        _auto.on = self.on
+        return self
+
+    def __exit__(self, *exc):
+        _auto.on = self._outer
+        return False
+
+
+def _run(parallel, serial, what, label, args, ne):
+    """Call a kernel, saying first in one line when the call compiles (:mod:`.notice`). On one
+    thread the serial twin runs (``serial``, if there is one); inside :class:`adaptive` the
+    parallel form runs on the thread count its timings favour."""
+    n = nb.get_num_threads()
+    if n == 1 or not getattr(_auto, "on", False):
+        kernel = serial if n == 1 and serial is not None else parallel
+        announce(kernel, args, f"the {label + ' ' if label else ''}{what} kernel", COMPILE_SECONDS[kernel])
+        kernel(*args)
+        return
+    timing = _timings.setdefault((parallel, ne), _Timing())
+    count = timing.pick(n)
+    compiles = announce(parallel, args, f"the {label + ' ' if label else ''}{what} kernel", COMPILE_SECONDS[parallel])
+    if count != n:
+        nb.set_num_threads(count)
+    try:
+        t0 = time.perf_counter()
+        parallel(*args)
+        seconds = time.perf_counter() - t0
+    finally:
+        if count != n:
+            nb.set_num_threads(n)
+    if not compiles:
+        timing.record(count, n, seconds)
 
 
 def response(sd, tables, laws, Gam, e_el, tangent=True, label=""):
@@ -559,10 +631,10 @@ def response(sd, tables, laws, Gam, e_el, tangent=True, label=""):
     status = np.zeros(ne, dtype=np.int64)
     what = "element (forces and tangent)"
     if Gam.shape[2]:
-        kernel = _response_enhanced if _threaded() else _response_enhanced_serial
-        _run(kernel, what, label, (*sd, u, tables.dV, *_laws(laws), Gam, True, f, K, W, status))
+        _run(_response_enhanced, _response_enhanced_serial, what, label,
+             (*sd, u, tables.dV, *_laws(laws), Gam, True, f, K, W, status), ne)
     else:
-        _run(_response, what, label, (*sd, u, tables.dV, *_laws(laws), True, f, K, W))
+        _run(_response, None, what, label, (*sd, u, tables.dV, *_laws(laws), True, f, K, W), ne)
     return f.reshape(ne, 16, 3), K, W, status
 
 
@@ -577,8 +649,8 @@ def _evaluate(sd, tables, laws, Gam, e_el, alpha, forces, label):
     f = np.zeros((ne if forces else 1, 48))
     W = np.zeros(ne if forces else 1)
     status = np.zeros(ne, dtype=np.int64)
-    _run(_parallel(sd, _stresses, _stresses_light, _stresses_serial), "stresses and forces", label,
-         (*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, forces, E, S, alpha_out, f, W, status))
+    _run(_parallel(sd, _stresses, _stresses_light), _stresses_serial, "stresses and forces", label,
+         (*sd, u, tables.dV, *_laws(laws), Gam, alpha_in, given, forces, E, S, alpha_out, f, W, status), ne)
     return E, S, alpha_out, f, W, status
 
 
@@ -596,6 +668,6 @@ def algorithmic(sd, tables, laws, Gam, ea_el, eb_el, label=""):
     ub = np.ascontiguousarray(eb_el - tables.e0_el)
     f = np.zeros((ne, 48))
     status = np.zeros(ne, dtype=np.int64)
-    _run(_parallel(sd, _algorithmic, _algorithmic_light, _algorithmic_serial), "discrete-gradient forces", label,
-         (*sd, ua, ub, np.ascontiguousarray(0.5 * (ua + ub)), tables.dV, *_laws(laws), Gam, f, status))
+    _run(_parallel(sd, _algorithmic, _algorithmic_light), _algorithmic_serial, "discrete-gradient forces", label,
+         (*sd, ua, ub, np.ascontiguousarray(0.5 * (ua + ub)), tables.dV, *_laws(laws), Gam, f, status), ne)
     return f.reshape(ne, 16, 3), status

@@ -27,7 +27,7 @@ def integrate(mech, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=N
     if resume is not None:
         state = hist.load_checkpoint(resume)
         _check_resume(resume, integrator, state, prints)
-        with _threads(integrator.system.threads):
+        with _threads.of(integrator.system):
             integrator.set_state(state)
     hist.integrator = integrator
     return run(integrator, t_end, history=hist, output_every=output_every, points=points, checkpoint=checkpoint,

@@ -83,7 +83,7 @@ def solve_static(mech, steps=1, linear=False, time=0.0, rtol=1e-8, dtol=1e-12, m
     system = system or MechanismSystem(mech, linear_solver=linear_solver, threads=threads)
     cons = mech.constraints
     counters = system.counters
-    with _threads(system.threads):
+    with _threads.of(system):
         q = (mech.e0 if e_start is None else np.asarray(e_start, dtype=float)).copy()
         cons.check_assembled(q, 0.0)
         cons.check_redundancy(q, 0.0, system.colmap)

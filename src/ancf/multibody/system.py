@@ -99,6 +99,7 @@ class MechanismSystem(System):
                                   threads=threads if threads is not None else None)
         self.counters = self.plate.counters
         self.threads = self.plate.threads
+        self.kernel_threads = self.plate.kernel_threads
         self.linear_solver = self.plate.linear_solver
         self.colmap = np.full(mech.n_dof, -1, dtype=np.int64)
         self.colmap[self.free] = np.arange(len(self.free))

@@ -64,7 +64,7 @@ def solve_buckling(model, k=4, e=None, base=0.0, linear_solver=None, threads=Non
     free = system.free
     if int(k) > len(free):
         raise InputError(f"k = {k}: the model has only {len(free)} free coordinates")
-    with _threads(system.threads):
+    with _threads.of(system):
         # K_0 and v = K_0^-1 q
         system.linearize(e, Terms(stiffness=1.0, load=base))
         system.factorize()

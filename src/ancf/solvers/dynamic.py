@@ -103,7 +103,7 @@ def integrate(model, t_end, dt, method="generalized-alpha", rho_inf=1.0, e_init=
         hist = TimeHistory(model, points)
         state = hist.load_checkpoint(resume)
         _check_resume(resume, integrator, state, prints)
-        with _threads(integrator.system.threads):
+        with _threads.of(integrator.system):
             integrator.set_state(state)
     hist = run(integrator, t_end, history=hist, output_every=output_every, points=points, checkpoint=checkpoint,
                checkpoint_every=checkpoint_every, progress=progress, stop_after=stop_after, fingerprint=prints)

@@ -635,7 +635,7 @@ def run(integrator, t_end, history=None, output_every=1, points=None, checkpoint
     steps0 = integrator.step_count
     end = t_end - 1e-12 * max(1.0, t_end)
     try:
-        with _threads(integrator.system.threads):
+        with _threads.of(integrator.system):
             while integrator.t < end:
                 integrator.step(min(integrator.dt, t_end - integrator.t))
                 step = integrator.step_count

@@ -9,10 +9,11 @@ reaches the solver. Both report the
 inertia of the factorised matrix (``negative_pivots``: the number of negative eigenvalues, by
 Sylvester's law), which shows limit and bifurcation points of a tangent.
 
-Threads: :func:`threads_for` chooses the threads of PARDISO and of the compiled element
-kernels by problem size (one thread below :data:`THREADS_MIN_UNKNOWNS` unknowns: on small
-systems the threads' synchronisation costs more than they save, 3-100x on a busy machine);
-``threads=`` on the solvers, or the environment variable ``ANCF_THREADS``, sets them.
+Threads: :func:`threads_for` chooses the threads of PARDISO by problem size (one thread below
+:data:`THREADS_MIN_UNKNOWNS` unknowns: on small systems the threads' synchronisation costs more
+than they save), :func:`kernel_threads_for` those of the compiled element kernels (all cores,
+each kernel falling back to one thread while its calls run faster there, as on a busy machine);
+``threads=`` on the solvers, or the environment variable ``ANCF_THREADS``, sets both.
 """
 import ctypes
 import os
@@ -55,9 +56,24 @@ default_backend = default_solver
 
 
 def threads_for(n_unknowns, threads=None):
-    """Threads for a system of ``n_unknowns``: ``threads`` if given (a positive int), else those
-    of an enclosing :class:`threads` context, else the environment's ``ANCF_THREADS``, else 1
-    below :data:`THREADS_MIN_UNKNOWNS` unknowns and all available cores above."""
+    """PARDISO's threads for a system of ``n_unknowns``: :func:`explicit_threads` if set, else
+    1 below :data:`THREADS_MIN_UNKNOWNS` unknowns and all available cores above."""
+    n = explicit_threads(threads)
+    if n is not None:
+        return n
+    return 1 if n_unknowns < THREADS_MIN_UNKNOWNS else max_threads()
+
+
+def kernel_threads_for(threads=None):
+    """The element kernels' threads: :func:`explicit_threads` if set, else "auto" (all cores,
+    or one where a kernel's calls run faster on one: :class:`ancf.kernels.staged.adaptive`)."""
+    n = explicit_threads(threads)
+    return "auto" if n is None else n
+
+
+def explicit_threads(threads=None):
+    """The thread count set by the user: ``threads`` if given (a positive int), else that of an
+    enclosing :class:`threads` context, else the environment's ``ANCF_THREADS``; else None."""
     if threads is None:
         threads = getattr(_context, "threads", None)
     if threads is None:
@@ -71,7 +87,7 @@ def threads_for(n_unknowns, threads=None):
         if int(threads) != threads or threads < 1:
             raise InputError(f"threads = {threads!r}: expected a positive integer")
         return int(threads)
-    return 1 if n_unknowns < THREADS_MIN_UNKNOWNS else max_threads()
+    return None
 
 
 def max_threads():
@@ -87,23 +103,36 @@ _context = threading.local()
 
 
 class threads:
-    """Context: the compiled element kernels (numba) and MKL (PARDISO) of this thread on ``n``
-    threads (clipped to what is available), also for the factorisations created inside;
-    restores the previous counts on exit. ``n = None``: changes nothing."""
+    """Context: MKL (PARDISO) of this thread on ``n`` threads and the compiled element kernels
+    (numba) on ``kernels`` (default ``n``; "auto": all cores, each kernel on the count its
+    timings favour, :func:`kernel_threads_for`), clipped to what is available, also for the
+    factorisations created inside; restores the previous counts on exit. ``n = None``:
+    changes nothing."""
 
-    def __init__(self, n):
+    def __init__(self, n, kernels=None):
         self.n = None if n is None else max(1, min(int(n), max_threads()))
+        self.auto = kernels == "auto"
+        k = max_threads() if self.auto else (n if kernels is None else kernels)
+        self.kernels = None if k is None else max(1, min(int(k), max_threads()))
+
+    @classmethod
+    def of(cls, system):
+        """The threads of a system (``system.threads``; ``system.kernel_threads`` if it has them)."""
+        return cls(system.threads, getattr(system, "kernel_threads", None))
 
     def __enter__(self):
         if self.n is None:  # nothing to set
             return self
         self._outer = getattr(_context, "threads", None)
         _context.threads = self.n
-        self._numba = None
+        self._numba = self._adaptive = None
         try:
             import numba
+
+            from ..kernels.staged import adaptive
             self._numba = numba.get_num_threads()
-            numba.set_num_threads(self.n)
+            numba.set_num_threads(self.kernels)
+            self._adaptive = adaptive(self.auto).__enter__()
         except ImportError:  # pragma: no cover - depends on the installation
             pass
         self._mkl = _mkl_local_threads(self.n)
@@ -116,6 +145,7 @@ class threads:
         if self._numba is not None:
             import numba
             numba.set_num_threads(self._numba)
+            self._adaptive.__exit__(*exc)
         if self._mkl is not None:
             _mkl_local_threads(self._mkl)
         return False

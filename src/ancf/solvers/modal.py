@@ -17,7 +17,7 @@ import scipy.sparse.linalg as spla
 from ..constraints import Reduction, free_rigid_modes, rigid_body_modes
 from ..errors import InputError, SolverError
 from .checks import NonFiniteError, check_matrix
-from .linear import factorize, resolve_solver, single_threaded_mkl, threads_for
+from .linear import factorize, kernel_threads_for, resolve_solver, single_threaded_mkl, threads_for
 from .linear import threads as _threads
 
 DENSE_LIMIT = 600  # free coordinates up to which a dense eigen-solver is used
@@ -41,7 +41,7 @@ def solve_modes(model, k=10, e=None, sigma=None, linear_solver=None, tol=0.0, me
     if method not in ("block", "arpack"):
         raise InputError(f"method = {method!r}: expected 'block' or 'arpack'")
     backend = resolve_solver(linear_solver or backend)
-    with _threads(threads_for(len(model.free_dofs), threads)):
+    with _threads(threads_for(len(model.free_dofs), threads), kernel_threads_for(threads)):
         try:
             return _solve_modes(model, k, e, sigma, backend, tol, method)
         except np.linalg.LinAlgError as exc:  # LAPACK's Cholesky of M, or a dense eigh

@@ -265,7 +265,7 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
     def watched(x):
         return None if dof is None else x[dof] - model.e0[dof]
 
-    with _threads(system.threads):
+    with _threads.of(system):
         a, neg = tangent(x)
         full_a = np.zeros(model.n_dof)
         full_a[free] = a

@@ -121,7 +121,7 @@ def solve_static(model, steps=1, linear=False, rtol=1e-8, dtol=1e-12, max_iter=3
         system = SerialSystem(model, linear_solver=linear_solver or backend, threads=threads)
     counters = system.counters
     serial = isinstance(system, SerialSystem)  # a distributed one holds only its share of the elements
-    with _threads(system.threads):
+    with _threads.of(system):
         if linear:
             e = model.e0 + system.solve_linear()
             check_state(model, e, "the linear solution", linear=True, stresses=serial)

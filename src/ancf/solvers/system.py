@@ -32,7 +32,7 @@ import scipy.sparse as sp
 from ..constraints import Reduction
 from ..errors import InputError, SolverError
 from .checks import check_state
-from .linear import factorize, resolve_solver, threads_for
+from .linear import factorize, kernel_threads_for, resolve_solver, threads_for
 
 
 @dataclass
@@ -161,14 +161,16 @@ class SerialSystem(System):
 
     ``free``: the unknown coordinates (default the model's free ones; a time integration adds
     the prescribed ones to the fixed); ``linear_solver``: "pardiso" / "superlu" (default the
-    fastest installed); ``threads``: threads of the factorisation (default by size,
-    :func:`ancf.solvers.linear.threads_for`)."""
+    fastest installed); ``threads``: threads of the factorisation and the element kernels
+    (default: the factorisation's by size, :func:`ancf.solvers.linear.threads_for`; the
+    kernels' by their timings, :func:`ancf.solvers.linear.kernel_threads_for`)."""
 
     def __init__(self, model, free=None, linear_solver=None, threads=None):
         self.model = model
         self.linear_solver = resolve_solver(linear_solver)
         self.free = model.free_dofs if free is None else np.asarray(free, dtype=np.int64)
         self.threads = threads_for(len(self.free), threads)
+        self.kernel_threads = kernel_threads_for(threads)
         self.counters = Counters()
         indptr, indices, _ = model.dofmap.pattern
         self._keys = None  # sorted global keys row n + col of the pattern (load stiffness positions)
