@@ -41,6 +41,51 @@ def node_dofs(nodes, names, n_nodes):
     return (12 * nodes[:, None] + np.asarray(coordinate_offsets(names))[None, :]).ravel()
 
 
+def symmetry_coordinates(e0, nodes, normal, tol=1e-8):
+    """The coordinates (global indices) a symmetry plane fixes: the plane through ``nodes`` with
+    ``normal`` along a coordinate axis k, in the nodal coordinates e0 (n_nodes, 12). Mirrored
+    about the plane the motion is the same, so on it r_k = const, a gradient slot along the
+    normal keeps its other two components at zero (its material direction flips), and a slot in
+    the plane keeps its component k at zero. ConstraintError for an oblique normal, nodes off
+    one plane, or a slot neither along nor across the normal (naming the node): those would
+    need linear constraints, which the model does not have."""
+    n = np.asarray(normal, dtype=float).ravel()
+    if n.shape != (3,) or not np.all(np.isfinite(n)) or not np.linalg.norm(n) > 0:
+        raise ConstraintError(f"symmetry plane: normal = {normal!r}: expected three finite numbers, not all zero")
+    n = n / np.linalg.norm(n)
+    k = int(np.argmax(np.abs(n)))
+    if abs(n[k]) < 1.0 - tol:
+        raise ConstraintError(f"symmetry plane: normal {np.round(n, 6).tolist()} is oblique to the coordinate axes; "
+                              "an oblique plane needs linear constraints between coordinates, which ancf does not "
+                              "have: turn the model so that the plane's normal lies along x, y or z")
+    nodes = np.atleast_1d(np.asarray(nodes))
+    node_dofs(nodes, "r", e0.shape[0])  # the checks of a node selection
+    X = e0[nodes, 0:3]
+    size = max(float(np.ptp(e0[:, 0:3], axis=0).max()), 1e-300)
+    off = np.abs(X[:, k] - X[0, k])
+    if off.max() > tol * size:
+        i = int(np.argmax(off))
+        raise ConstraintError(f"symmetry plane: node {int(nodes[i])} lies {off[i]:.3g} off the plane "
+                              f"{'xyz'[k]} = {X[0, k]:.6g} through node {int(nodes[0])}")
+    dofs = []
+    for node in nodes.tolist():
+        dofs.append(12 * node + k)  # the position across the plane
+        for slot in range(1, 4):
+            g = e0[node, 3 * slot:3 * slot + 3]
+            length = float(np.linalg.norm(g))
+            c = abs(g[k]) / length if length > 0 else 0.0
+            if c >= 1.0 - tol:  # along the normal: the in-plane components
+                dofs += [12 * node + 3 * slot + j for j in range(3) if j != k]
+            elif c <= tol:  # in the plane: the component across it
+                dofs.append(12 * node + 3 * slot + k)
+            else:
+                raise ConstraintError(
+                    f"symmetry plane: at node {node} the gradient {NAMES[3 * slot][:2]} is oblique to the plane "
+                    f"({np.degrees(np.arcsin(min(c, 1.0))):.3g} degrees out of it): symmetry would need a linear "
+                    "constraint between its components, which ancf does not have")
+    return np.array(sorted(set(dofs)), dtype=np.int64)
+
+
 class Reduction:
     """Restriction of the global CSR pattern to the free coordinates, computed once.
 

@@ -4,7 +4,7 @@ import scipy.sparse as sp
 
 from . import loads as _loads
 from .assembly import BLOCK, DofMap, element_blocks
-from .constraints import NAMES, coordinate_offsets, node_dofs
+from .constraints import NAMES, coordinate_offsets, node_dofs, symmetry_coordinates
 from .elements import ElementSet, get_element
 from .errors import ConstraintError, InputError, LoadError
 from .materials import MaterialMap
@@ -169,6 +169,21 @@ class Model:
                 raise ConstraintError(f"coordinate {d} ({NAMES[d % 12]} of node {d // 12}) is fixed twice "
                                       f"with different values ({old} and {v})")
             self._fixed[d] = v
+        return self
+
+    def fix_symmetry(self, nodes, normal):
+        """A symmetry plane through ``nodes`` with ``normal`` along x, y or z: fixes the
+        coordinates the mirror image keeps (the position across the plane; of each gradient
+        along the normal its two other components, of each gradient in the plane its component
+        across it), whatever the nodal frames, at their initial values
+        (:func:`ancf.constraints.symmetry_coordinates`, which refuses oblique cases)."""
+        dofs = symmetry_coordinates(self.e0.reshape(-1, 12), nodes, normal)
+        for d in dofs.tolist():
+            old = self._fixed.get(d)
+            if old is not None and old != self.e0[d]:
+                raise ConstraintError(f"coordinate {d} ({NAMES[d % 12]} of node {d // 12}) is fixed twice "
+                                      f"with different values ({old} and {self.e0[d]})")
+            self._fixed[d] = float(self.e0[d])
         return self
 
     @property

@@ -170,11 +170,11 @@ def pullout_cylinder(n=8, element="P48ans-eas", P=40000.0):
     model = Model(mesh, Material(10.5e6, 0.3125), element=element)
     X = mesh.nodes
     top = np.flatnonzero(np.abs(X[:, 0]) < 1e-9 * R)  # plane x = 0: r_x along x, r_z along z
-    side = np.flatnonzero(np.abs(X[:, 2]) < 1e-9 * R)  # plane z = 0: r_x along -z, r_z along x
+    side = np.flatnonzero(np.abs(X[:, 2]) < 1e-9 * R)  # plane z = 0: r_x along -z, r_z along x (slots turned)
     mid = np.flatnonzero(np.abs(X[:, 1]) < 1e-9 * R)
-    model.fix(top, ["r1", "ry1", "rz1", "rx2", "rx3"])  # coordinates odd under x -> -x
-    model.fix(side, ["r3", "ry3", "rz3", "rx1", "rx2"])  # odd under z -> -z
-    model.fix(mid, ["r2", "rx2", "rz2", "ry1", "ry3"])  # odd under y -> -y
+    model.fix_symmetry(top, (1, 0, 0))
+    model.fix_symmetry(side, (0, 0, 1))
+    model.fix_symmetry(mid, (0, 1, 0))
     C = int(np.intersect1d(top, mid)[0])
     model.add_point_force(C, (0.0, 0.0, P / 4))
     return model, C
