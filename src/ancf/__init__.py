@@ -24,7 +24,7 @@ _PUBLIC = {
                      "StabilityWarning"), ".errors"),
     **dict.fromkeys(("Laminate", "Material", "MooneyRivlin", "NeoHookean", "Orthotropic", "Ply", "Regions"),
                     ".materials"),
-    **dict.fromkeys(("Mesh", "cylindrical_panel", "quad_mesh", "rectangle"), ".mesh"),
+    **dict.fromkeys(("Mesh", "cylindrical_panel", "quad_mesh", "rectangle", "surface_mesh"), ".mesh"),
     "Model": ".model",
     **dict.fromkeys(("GROUND", "RigidBody", "join_meshes", "place_mesh"), ".multibody"),
 }
@@ -34,7 +34,7 @@ __all__ = [
     "InputError", "InstabilityError", "Laminate", "LoadError", "Material", "MaterialError", "Mesh", "MeshError",
     "Model", "MooneyRivlin", "NeoHookean", "Orthotropic", "Ply", "Regions", "RigidBody", "SolverError",
     "StabilityWarning", "cylindrical_panel", "element_names", "get_element", "join_meshes", "place_mesh",
-    "postprocess", "quad_mesh", "rectangle",
+    "postprocess", "quad_mesh", "rectangle", "surface_mesh",
 ]
 
 

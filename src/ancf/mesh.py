@@ -85,9 +85,17 @@ class Mesh:
         return np.flatnonzero(mask)
 
     def edge(self, name, tol=1e-9):
-        """Nodes on a bounding-box edge: ``"x0"`` (x = min), ``"x1"``, ``"y0"``, ``"y1"``."""
+        """Nodes on a bounding-box edge: ``"x0"`` (x = min), ``"x1"``, ``"y0"``, ``"y1"``; on a
+        :func:`surface_mesh`, also the grid edges ``"u0"`` (u = u[0]), ``"u1"``, ``"v0"``, ``"v1"``."""
+        grid = getattr(self, "grid", None)
+        if grid is not None and name in ("u0", "u1", "v0", "v1"):
+            n_u, n_v = grid
+            if name[0] == "u":
+                return np.arange(n_v) * n_u + (0 if name[1] == "0" else n_u - 1)
+            return np.arange(n_u) + (0 if name[1] == "0" else (n_v - 1) * n_u)
         if name not in _EDGE_NAMES:
-            raise MeshError(f"edge {name!r}: expected one of {', '.join(_EDGE_NAMES)}")
+            extra = ", u0, u1, v0, v1 (a surface_mesh)" if grid is None else ", u0, u1, v0, v1"
+            raise MeshError(f"edge {name!r}: expected one of {', '.join(_EDGE_NAMES)}{extra}")
         axis = 0 if name[0] == "x" else 1
         coord = self.nodes[:, axis]
         target = coord.min() if name[1] == "0" else coord.max()
@@ -426,6 +434,95 @@ def orient(nodes, elements, normal=(0.0, 0.0, 1.0)):
     return out, np.flatnonzero(flip)
 
 
+def _surface_values(f, U, V, what):
+    """f(U, V) as an array (U.shape + (3,)): f may return that or three arrays."""
+    try:
+        out = np.asarray(f(U, V), dtype=float)
+    except MeshError:
+        raise
+    except Exception as exc:
+        raise MeshError(f"surface_mesh: {what} failed at the grid points: {type(exc).__name__}: {exc}") from None
+    if out.shape == (3,) + U.shape:
+        out = np.moveaxis(out, 0, -1)
+    if out.shape != U.shape + (3,):
+        raise MeshError(f"surface_mesh: {what} returned shape {out.shape} for {U.size} points: expected "
+                        f"{U.shape + (3,)} (x, y, z per point) or three arrays")
+    if not np.all(np.isfinite(out)):
+        raise MeshError(f"surface_mesh: {what} is not finite at some grid point")
+    return out
+
+
+def surface_mesh(X, u, v, thickness, derivatives=None, check_memory=True):
+    """Curved reference from a map: the mid-surface X(u, v) -> (x, y, z) [m] over the grid
+    lines ``u`` and ``v`` (1D, strictly increasing). Node (i, j) at X(u_i, v_j) has index
+    j len(u) + i; elements are numbered row by row, as in :func:`rectangle`.
+
+    The nodal frames are those of the surface itself: r_x = X_u / |X_u|, r_z the unit normal
+    X_u x X_v / |X_u x X_v|, r_y = r_z x r_x. ``J`` carries the metric, so that the element's
+    parametric derivatives at each of its nodes are exact: dr/dxi = X_u du / 2 and dr/deta =
+    X_v dv / 2 (du, dv the element's grid spacing), i.e. J[0, 0] = |X_u| du / 2, J[0, 1] =
+    (X_v . r_x) dv / 2, J[1, 1] = (X_v . r_y) dv / 2, J[2, 2] = H / 2. The parametrisation need
+    not be orthogonal. ``derivatives(U, V)`` -> (X_u, X_v) gives the tangents exactly; without
+    it they come from fourth-order central differences of X with a step of 1e-3 of the local
+    grid spacing (relative error about 1e-11 for smooth maps). A map whose tangents vanish or
+    are parallel at a node (a pole) is refused, naming the node."""
+    try:
+        u = np.asarray(u, dtype=float).ravel()
+        v = np.asarray(v, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise MeshError("surface_mesh: u and v must be 1D arrays of numbers") from None
+    for name, g in (("u", u), ("v", v)):
+        if len(g) < 2 or not np.all(np.isfinite(g)) or np.any(np.diff(g) <= 0):
+            raise MeshError(f"surface_mesh: {name} must be finite and strictly increasing with at least 2 entries")
+    thickness = _positive("thickness", thickness)
+    nu, nv = len(u) - 1, len(v) - 1
+    if check_memory:
+        check_mesh_memory((nu + 1) * (nv + 1), nu * nv)
+    U, V = np.meshgrid(u, v, indexing="xy")
+    nodes = _surface_values(X, U, V, "X(u, v)").reshape(-1, 3)
+    if derivatives is not None:
+        try:
+            Xu, Xv = derivatives(U, V)
+        except (TypeError, ValueError) as exc:
+            raise MeshError(f"surface_mesh: derivatives(u, v) must return (X_u, X_v): {exc}") from None
+        Xu = _surface_values(lambda a, b: Xu, U, V, "X_u")
+        Xv = _surface_values(lambda a, b: Xv, U, V, "X_v")
+    else:
+        du = np.minimum(np.r_[np.diff(u), np.inf], np.r_[np.inf, np.diff(u)])[None, :] * 1e-3 + 0 * V
+        dv = np.minimum(np.r_[np.diff(v), np.inf], np.r_[np.inf, np.diff(v)])[:, None] * 1e-3 + 0 * U
+
+        def central(dU, dV, h):
+            f = [_surface_values(X, U + k * dU, V + k * dV, "X(u, v)") for k in (-2, -1, 1, 2)]
+            return (f[0] - 8 * f[1] + 8 * f[2] - f[3]) / (12 * h[..., None])
+        Xu = central(du, 0 * du, du)
+        Xv = central(0 * dv, dv, dv)
+    Xu, Xv = Xu.reshape(-1, 3), Xv.reshape(-1, 3)
+    a = np.linalg.norm(Xu, axis=1)
+    n = np.cross(Xu, Xv)
+    area = np.linalg.norm(n, axis=1)
+    scale = np.maximum(a * np.linalg.norm(Xv, axis=1), 1e-300)
+    bad = np.flatnonzero(~(area > 1e-10 * scale))
+    if len(bad):
+        k = int(bad[0])
+        raise MeshError(f"surface_mesh: at node {k} (u = {U.ravel()[k]:.6g}, v = {V.ravel()[k]:.6g}) the tangents "
+                        "X_u and X_v vanish or are parallel (a pole or a fold): the map has no normal there")
+    rx = Xu / a[:, None]
+    rz = n / area[:, None]
+    ry = np.cross(rz, rx)
+    e0 = np.stack([nodes, rx, ry, rz], axis=1)
+    elements = _grid_elements(nu, nv)
+    de_u = np.diff(u)[np.arange(nu * nv) % nu][:, None]  # (e, 1): each element's spacing
+    de_v = np.diff(v)[np.arange(nu * nv) // nu][:, None]
+    J = np.zeros((nu * nv, 4, 3, 3))
+    J[:, :, 0, 0] = a[elements] * de_u / 2
+    J[:, :, 0, 1] = np.einsum("enk,enk->en", Xv[elements], rx[elements]) * de_v / 2
+    J[:, :, 1, 1] = np.einsum("enk,enk->en", Xv[elements], ry[elements]) * de_v / 2
+    J[:, :, 2, 2] = thickness / 2
+    mesh = Mesh(nodes, elements, thickness, e0, J)
+    mesh.grid = (len(u), len(v))
+    return mesh
+
+
 def cylindrical_panel(radius, angle, length, n_arc, n_len, thickness, check_memory=True):
     """Curved reference: a cylindrical panel of ``radius`` [m], opening ``angle`` [rad] about
     the y-axis, axial ``length`` [m]. The curvature lives in the initial nodal gradients:
@@ -438,16 +535,13 @@ def cylindrical_panel(radius, angle, length, n_arc, n_len, thickness, check_memo
         raise MeshError(f"angle = {angle!r}: expected a number in rad") from None
     if not (np.isfinite(angle) and 0 < angle <= 2 * np.pi):
         raise MeshError(f"angle = {angle!r}: must lie in (0, 2 pi] rad")
-    flat = rectangle(radius * angle, length, n_arc, n_len, thickness, check_memory=check_memory)
-    s = flat.nodes[:, 0]
-    phi = s / radius - angle / 2
-    nodes = np.column_stack([radius * np.sin(phi), flat.nodes[:, 1], radius * np.cos(phi)])
-    e0 = np.zeros_like(flat.e0)
-    e0[:, 0] = nodes
-    e0[:, 1] = np.column_stack([np.cos(phi), 0 * phi, -np.sin(phi)])
-    e0[:, 2] = [0.0, 1.0, 0.0]
-    e0[:, 3] = np.column_stack([np.sin(phi), 0 * phi, np.cos(phi)])
-    return Mesh(nodes, flat.elements, thickness, e0, flat.J)
+    _check_counts(n_arc, n_len)
+    phi = np.linspace(0.0, angle, int(n_arc) + 1) - angle / 2
+    return surface_mesh(lambda p, y: (radius * np.sin(p), y, radius * np.cos(p)), phi,
+                        np.linspace(0.0, length, int(n_len) + 1), thickness,
+                        derivatives=lambda p, y: ((radius * np.cos(p), 0 * p, -radius * np.sin(p)),
+                                                  (0 * p, 1 + 0 * p, 0 * p)),
+                        check_memory=check_memory)
 
 
 def annular_plate(inner_radius, outer_radius, n_radial, n_angle, thickness, angle=2 * np.pi):
@@ -460,16 +554,7 @@ def annular_plate(inner_radius, outer_radius, n_radial, n_angle, thickness, angl
     _check_counts(n_radial, n_angle)
     if not (0 < inner_radius < outer_radius and 0 < angle <= 2 * np.pi + 1e-12):
         raise MeshError("annular plate: need 0 < inner_radius < outer_radius and 0 < angle <= 2 pi")
-    flat = rectangle(outer_radius - inner_radius, angle, n_radial, n_angle, thickness)
-    r = inner_radius + flat.nodes[:, 0]
-    theta = flat.nodes[:, 1]
-    c, s = np.cos(theta), np.sin(theta)
-    nodes = np.column_stack([r * c, r * s, 0 * r])
-    e0 = np.zeros_like(flat.e0)
-    e0[:, 0] = nodes
-    e0[:, 1] = np.column_stack([c, s, 0 * c])
-    e0[:, 2] = np.column_stack([-s, c, 0 * c])
-    e0[:, 3] = [0.0, 0.0, 1.0]
-    J = flat.J.copy()
-    J[:, :, 1, 1] *= r[flat.elements]  # arc length of the element at each node: r d theta
-    return Mesh(nodes, flat.elements, thickness, e0, J)
+    r = np.linspace(inner_radius, outer_radius, int(n_radial) + 1)
+    theta = np.linspace(0.0, angle, int(n_angle) + 1)
+    return surface_mesh(lambda a, t: (a * np.cos(t), a * np.sin(t), 0 * a), r, theta, thickness,
+                        derivatives=lambda a, t: ((np.cos(t), np.sin(t), 0 * a), (-a * np.sin(t), a * np.cos(t), 0 * a)))

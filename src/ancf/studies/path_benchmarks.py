@@ -12,6 +12,10 @@
 - the slit annular plate under a lifting line force (Sze, Liu & Lo 2004, sect. 3.3): inner radius 6,
   outer 10, h = 0.03, E = 21e6, nu = 0, clamped along one side of the slit, line force 0.8 per
   unit length on the other;
+- the pinched hemispherical shell with an 18-degree hole (MacNeal & Harder 1985; Sze, Liu & Lo
+  2004, sect. 3.4): R = 10, h = 0.04, E = 6.825e7, nu = 0.3, four alternating radial forces on
+  the equator; linear displacement under a unit force 0.094 (MacNeal & Harder); a quarter is
+  modelled (symmetry planes x = 0, y = 0, one equator point held in z);
 - the cantilever under an end shear force (Sze, Liu & Lo 2004, sect. 3.1): length 10, width 1,
   h = 0.1, E = 1.2e6, nu = 0, P_max = 4 on the free end;
 - the pulled-out open cylinder (sect. 3.5): radius 4.953, length 10.35, h = 0.094,
@@ -28,7 +32,7 @@ deflections they list), as transcribed in the test suite of pyfe3d
 import numpy as np
 
 from ..materials import Material
-from ..mesh import Mesh, annular_plate, cylindrical_panel, rectangle
+from ..mesh import Mesh, annular_plate, cylindrical_panel, rectangle, surface_mesh
 from ..model import Model
 
 # -- exact solutions ---------------------------------------------------------------------
@@ -144,6 +148,35 @@ def roof(h=12.7, n=8, element="P48ans-eas"):
     C = int(np.intersect1d(crown, mid)[0])
     model.add_point_force(C, (0.0, 0.0, -ROOF["P"] / 4))
     return model, C
+
+
+HEMISPHERE = {"R": 10.0, "h": 0.04, "E": 6.825e7, "nu": 0.3, "linear": 0.094}
+
+
+def hemisphere(n=8, element="P48ans-eas", P=1.0):
+    """A quarter of the pinched hemisphere on n x n elements of the exact sphere (polar angle 18
+    to 90 degrees x azimuth 0 to 90 degrees, :func:`~ancf.mesh.surface_mesh`): symmetry planes
+    y = 0 and x = 0, the equator node at 45 degrees held in z, P outwards (+x) at A = (R, 0, 0)
+    and inwards (-y) at B = (0, R, 0) (each half a load of the whole shell). Returns (model, A, B)."""
+    R = HEMISPHERE["R"]
+
+    def X(t, p):
+        return R * np.sin(t) * np.cos(p), R * np.sin(t) * np.sin(p), R * np.cos(t)
+
+    def dX(t, p):
+        return ((R * np.cos(t) * np.cos(p), R * np.cos(t) * np.sin(p), -R * np.sin(t)),
+                (-R * np.sin(t) * np.sin(p), R * np.sin(t) * np.cos(p), 0 * t))
+    grid = np.radians(np.linspace(18.0, 90.0, n + 1)), np.radians(np.linspace(0.0, 90.0, n + 1))
+    mesh = surface_mesh(X, *grid, HEMISPHERE["h"], derivatives=dX)
+    model = Model(mesh, Material(HEMISPHERE["E"], HEMISPHERE["nu"]), element=element)
+    model.fix_symmetry(mesh.edge("v0"), (0, 1, 0))
+    model.fix_symmetry(mesh.edge("v1"), (1, 0, 0))
+    equator = mesh.edge("u1")
+    model.fix([int(equator[len(equator) // 2])], ["r3"])  # no net vertical force: the reaction is zero
+    A, B = int(equator[0]), int(equator[-1])
+    model.add_point_force(A, (P, 0.0, 0.0))
+    model.add_point_force(B, (0.0, -P, 0.0))
+    return model, A, B
 
 
 def end_shear_cantilever(n=7, element="P48ans-eas", P=4.0):
