@@ -12,7 +12,8 @@ settings alike. The ratio is the default's time over the best setting's; the New
 
 Cases (P48ans-eas unless named): Table 1 at 128 x 128 (P48, linear), Sze's end-loaded
 cantilever 7 x 1, the roll-up by an end moment 10 x 1, the slit annulus 7 x 35, the pull-out
-cylinder 8 x 8 (a thin curved shell in large deflection), the released strip 10 x 1 (0.2 s in
+cylinder 8 x 8 and the pinched hemisphere 8 x 8 at P = 400 (thin curved shells in large
+deflection), the released strip 10 x 1 (0.2 s in
 200 steps), the plate pendulum (4 x 2, 0.2 s) and 20 modes of a free 64 x 64 plate (P48).
 """
 import argparse
@@ -84,6 +85,7 @@ def cases(quick):
     yield "roll-up 10 x 1", *_statics(lambda: rollup(10))
     yield f"slit annulus {n_ann[0]} x {n_ann[1]}", *_statics(lambda: pb.slit_annulus(*n_ann, element="P48ans-eas")[0])
     yield "pull-out cylinder 8 x 8", *_statics(lambda: pb.pullout_cylinder(8)[0])
+    yield "pinched hemisphere 8 x 8, P = 400", *_statics(lambda: pb.hemisphere(8, P=400.0)[0])
     yield f"released strip 10 x 1, {steps} steps", *_dynamics(lambda: strip(10), steps * 1e-3, 1e-3)
     yield f"pendulum 4 x 2, {steps} steps", *_dynamics(lambda: examples.pendulum_model(2)[0], steps * 1e-3, 1e-3)
     yield f"20 modes {n_modes} x {n_modes} (P48)", modes_run, solver_grid

@@ -101,7 +101,7 @@ def test_bad_maps_are_refused_in_one_line():
 def test_pinched_hemisphere_linear_on_the_exact_sphere():
     """The quarter hemisphere of MacNeal & Harder built by surface_mesh and fix_symmetry: the two
     load points move equally (in and out: the symmetry planes hold), and on 16 x 16 P48ans-eas
-    the displacement under the unit load is within 1 % of the published 0.094 (-0.9 % measured;
+    the displacement under the forces of 2 (1 on the quarter) is within 1 % of the published 0.094 (-0.9 % measured;
     8 x 8: -7.3 %, 4 x 4: -74 %: membrane locking of the coarse curved meshes)."""
     from ancf.studies import path_benchmarks as pb
     model, A, B = pb.hemisphere(16)

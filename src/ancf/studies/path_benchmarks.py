@@ -14,8 +14,10 @@
   unit length on the other;
 - the pinched hemispherical shell with an 18-degree hole (MacNeal & Harder 1985; Sze, Liu & Lo
   2004, sect. 3.4): R = 10, h = 0.04, E = 6.825e7, nu = 0.3, four alternating radial forces on
-  the equator; linear displacement under a unit force 0.094 (MacNeal & Harder); a quarter is
-  modelled (symmetry planes x = 0, y = 0, one equator point held in z);
+  the equator; linear displacement under forces of 2 (1 on each load point of the quarter) 0.094
+  (MacNeal & Harder); Sze's path to P = 400 (16 x 16 S4R: 4.067 outwards, 8.178
+  inwards at P = 400); a quarter is modelled (symmetry planes x = 0, y = 0, one equator point
+  held in z);
 - the cantilever under an end shear force (Sze, Liu & Lo 2004, sect. 3.1): length 10, width 1,
   h = 0.1, E = 1.2e6, nu = 0, P_max = 4 on the free end;
 - the pulled-out open cylinder (sect. 3.5): radius 4.953, length 10.35, h = 0.094,
@@ -153,11 +155,13 @@ def roof(h=12.7, n=8, element="P48ans-eas"):
 HEMISPHERE = {"R": 10.0, "h": 0.04, "E": 6.825e7, "nu": 0.3, "linear": 0.094}
 
 
-def hemisphere(n=8, element="P48ans-eas", P=1.0):
+def hemisphere(n=8, element="P48ans-eas", P=2.0):
     """A quarter of the pinched hemisphere on n x n elements of the exact sphere (polar angle 18
     to 90 degrees x azimuth 0 to 90 degrees, :func:`~ancf.mesh.surface_mesh`): symmetry planes
-    y = 0 and x = 0, the equator node at 45 degrees held in z, P outwards (+x) at A = (R, 0, 0)
-    and inwards (-y) at B = (0, R, 0) (each half a load of the whole shell). Returns (model, A, B)."""
+    y = 0 and x = 0, the equator node at 45 degrees held in z. ``P`` is each of the whole
+    shell's four forces (MacNeal & Harder's linear test: 2; Sze's path: up to 400); the quarter
+    carries half of each, outwards (+x) at A = (R, 0, 0) and inwards (-y) at B = (0, R, 0),
+    which lie on its symmetry planes. Returns (model, A, B)."""
     R = HEMISPHERE["R"]
 
     def X(t, p):
@@ -174,8 +178,8 @@ def hemisphere(n=8, element="P48ans-eas", P=1.0):
     equator = mesh.edge("u1")
     model.fix([int(equator[len(equator) // 2])], ["r3"])  # no net vertical force: the reaction is zero
     A, B = int(equator[0]), int(equator[-1])
-    model.add_point_force(A, (P, 0.0, 0.0))
-    model.add_point_force(B, (0.0, -P, 0.0))
+    model.add_point_force(A, (P / 2, 0.0, 0.0))
+    model.add_point_force(B, (0.0, -P / 2, 0.0))
     return model, A, B
 
 
