@@ -268,3 +268,23 @@ def test_elastica_far_into_post_buckling_within_one_percent():
     err, alpha = _elastica(32, 2.5, 10.0)
     assert np.degrees(alpha.max()) > 135
     assert np.abs(err).max() < 0.01
+
+
+@pytest.mark.parametrize("control", ["arc-length", "load"])
+def test_path_lands_on_requested_load_levels(control):
+    """at=[...]: the path passes through the requested load factors exactly, and the states
+    there are the static equilibria at those loads (Sze's end-loaded cantilever, 7 x 1)."""
+    model, tip = pb.end_shear_cantilever(7)
+    path = model.solve_path(control, at=[0.25, 0.5, 0.9])
+    assert path.stopped == "load_factor" and path.load_factor == 1.0
+    assert [path.load_factors[i] for i in path.at] == [0.25, 0.5, 0.9]
+    for i in path.at:
+        ref = pb.end_shear_cantilever(7, P=4.0 * path.load_factors[i])[0].solve_static()
+        np.testing.assert_allclose(path.states[i], ref.e, atol=1e-7)
+
+
+def test_requested_levels_are_checked():
+    model, _ = pb.end_shear_cantilever(2)
+    for bad in ([0.0, 0.5], ["half"], [np.nan]):
+        with pytest.raises(ancf.InputError, match="at = "):
+            model.solve_path(at=bad)

@@ -255,10 +255,11 @@ class PathResult:
     (load factor, residuals, converged); ``stopped``: "load_factor", "displacement",
     "max_steps" or "not converged"; ``counters`` (steps, cut-backs, iterations,
     factorisations, ...); ``control`` and ``coordinate`` (the global index of the controlled
-    or monitored coordinate, or None)."""
+    or monitored coordinate, or None); ``at``: the indices of the states on the load factors
+    asked for with ``at=``."""
 
     def __init__(self, model, load_factors, states, negative_pivots, iterations, history, converged, stopped,
-                 control, coordinate, seconds, counters):
+                 control, coordinate, seconds, counters, at=()):
         self.model = model
         self.load_factors = np.asarray(load_factors, dtype=float)
         self.states = np.asarray(states, dtype=float)
@@ -271,6 +272,7 @@ class PathResult:
         self.coordinate = coordinate
         self.seconds = seconds
         self.counters = counters
+        self.at = [int(i) for i in at]
 
     def __len__(self):
         return len(self.load_factors)

@@ -45,6 +45,11 @@ from .steps import ROTATION_LIMIT, TARGET_ITERATIONS, first_increment, load_vect
 from .system import SerialSystem, Terms, check_positive_int, prescribed_values
 
 CONTROLS = ("arc-length", "displacement", "load")
+#: the largest change of a nodal gradient (about a rotation, rad) of a path step's predictor
+STEP_ROTATION = 0.1
+#: the turn of the path (deg, between the last two arc-length increments) above which the next
+#: step shortens in proportion
+STEP_ANGLE = 10.0
 CONSTRAINTS = {"cylindrical": 0.0, "spherical": 1.0}
 
 
@@ -183,10 +188,11 @@ def _coordinate(model, node, coordinate):
 
 
 def solve_path(model, control="arc-length", load_factor=None, displacement=None, node=None, coordinate="r3",
-               steps=10, max_steps=200, constraint="cylindrical", newton="auto", rtol=1e-8, dtol=1e-12,
+               steps=10, max_steps=200, constraint="cylindrical", newton="full", rtol=1e-8, dtol=1e-12,
                max_iter=30, max_cuts=10, target_iterations=None, max_step=None, rotation_limit=ROTATION_LIMIT,
                line_search=False, callback=None, progress=None, raise_on_failure=True, e_start=None,
-               system=None, linear_solver=None, threads=None):
+               system=None, linear_solver=None, threads=None, at=None, step_rotation=STEP_ROTATION,
+               step_angle=STEP_ANGLE):
     """Trace the equilibrium path of ``model`` under its loads times lambda; see
     :meth:`ancf.Model.solve_path` and the module docstring.
 
@@ -204,7 +210,12 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
     arc-length step's predictor: of the target load factor), so that every stretch of the
     path is sampled; the next ones follow
     :func:`~ancf.solvers.steps.step_factor` (aiming at ``target_iterations`` corrections a
-    step, default by strategy), at most ``max_step`` times the first (None: no limit). A step
+    step, default by strategy), at most ``max_step`` times the first (None: no limit), with no
+    predictor turning a nodal gradient by more than ``step_rotation`` (rad, default 0.1), and an
+    arc-length step shortened by step_angle / turn when the path turned by more than
+    ``step_angle`` (deg, default 10) over the last step, so that limit points are sampled
+    closely (with full Newton a path step takes 4-6 corrections and would otherwise grow to its
+    cap: the thin roof's lower limit came out 10 % low, -0.142 against -0.1288). A step
     that fails is halved, at most ``max_cuts`` times in a row; then :class:`ConvergenceError`,
     or with ``raise_on_failure=False`` the path so far (``converged = False``).
     An arc-length step is refused (and halved) when its converged increment points back
@@ -212,9 +223,18 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
     by more than twice 1/steps of the target (a jump to another branch along a stiff
     direction, which the cylindrical constraint does not see). ``constraint``: "cylindrical"
     or "spherical" (arc-length). ``newton``, ``rtol``, ``dtol``,
-    ``max_iter``, ``line_search``: as in :func:`~ancf.solvers.static.solve_static`.
+    ``max_iter``, ``line_search``: as in :func:`~ancf.solvers.static.solve_static` (default
+    "full": a held matrix reused across the corrections of a path step converged so slowly on
+    thin plates that "auto" took 1.5-20x the time, one run each: Sze's cantilever 7 x 1 1006
+    against 47 corrections, the elastica 16 x 1 1517 against 81, the hinged roof 4 x 4 and 8 x 8
+    1.5-2.0x; on the slit annulus 6 x 30 it used up its 200 steps at load factor 0.013, full
+    Newton reached 1 in 11).
     ``callback(lam, e)`` after each step; ``progress``: True for a bar, or ``progress(lam,
-    iterations)``. Returns a :class:`ancf.results.PathResult`.
+    iterations)``. ``at``: load factors the path lands on exactly each time it crosses them
+    (a step that crosses one is replaced by a load step from the state before, and the path
+    goes on from there; under load control the steps are cut at them): the states of a table
+    in the literature, ``result.at`` (their indices into ``states``). Returns a
+    :class:`ancf.results.PathResult`.
     """
     if control not in CONTROLS:
         raise InputError(f"control = {control!r}: expected one of {', '.join(CONTROLS)}")
@@ -241,6 +261,10 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
         raise InputError(f"load_factor = {load_factor!r}: a finite, non-zero target")
     if max_step is not None and not max_step >= 1:
         raise InputError(f"max_step = {max_step!r}: a factor >= 1 of the first step, or None")
+    levels = _levels(at)
+    for name, value in (("step_rotation", step_rotation), ("step_angle", step_angle)):
+        if not (value is None or (np.isfinite(value) and value >= 0)):
+            raise InputError(f"{name} = {value!r}: a limit >= 0 (0 or None: none)")
     check_constrained(model)
     t0 = time.perf_counter()
     if system is None:
@@ -265,6 +289,7 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
     def watched(x):
         return None if dof is None else x[dof] - model.e0[dof]
 
+    grad = (free % 12) >= 3  # the gradient coordinates among the free ones
     with _threads.of(system):
         a, neg = tangent(x)
         full_a = np.zeros(model.n_dof)
@@ -298,18 +323,34 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
         size = size0
         report = progress_reporter(progress, abs(load_factor or 1.0), "path", unit="load")
         states, lams, pivots, its, history = [x[:-1].copy()], [x[-1]], [neg], [0], []
+        landed = []  # indices of the states on the requested levels
         last = None  # the last step's increment (du on the free coordinates, dlambda)
+        prev_inc = None
         in_row, converged, stopped = 0, True, "max_steps"
         try:
             while len(states) <= max_steps:
                 # landing: clip load and displacement steps at their own target
                 if control == "load":
                     size = np.copysign(min(abs(size), abs(size0) * steps_cap, abs(load_factor - x[-1])), size)
+                    ahead = [lv - x[-1] for lv in levels
+                             if (lv - x[-1]) * size > 0 and abs(lv - x[-1]) > 1e-12 * abs(lv)]
+                    if ahead:
+                        size = np.copysign(min(abs(size), min(abs(d) for d in ahead)), size)
                 elif control == "displacement":
                     size = np.copysign(min(abs(size), abs(displacement) / steps,
                                            abs(displacement - watched(x))), size)
                 if control == "arc-length":  # at most 1/steps of the target load a step (on stiff paths)
                     size = min(size, dlam_max * np.sqrt(a @ (w * a) + psi2))
+                if step_rotation:  # no predictor turns a nodal gradient by more than step_rotation
+                    g = float(np.abs(a[grad]).max(initial=0.0))
+                    if g > 0:
+                        top = step_rotation / g  # of the load factor
+                        if control == "arc-length":
+                            size = min(size, top * np.sqrt(a @ (w * a) + psi2))
+                        elif control == "load":
+                            size = np.copysign(min(abs(size), top), size)
+                        else:
+                            size = np.copysign(min(abs(size), top * abs(a[k])), size)
                 con = make(size)
                 sign = 1.0
                 if last is not None and control == "arc-length":
@@ -343,7 +384,11 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                 in_row = 0
                 # a target crossed by this step: land on it from the state before
                 crossed = None
-                if load_factor is not None and control != "load" and _crossed(x[-1], x_new[-1], load_factor):
+                level = _level_crossed(levels, x[-1], x_new[-1]) if control != "load" else None
+                if level is not None and not (load_factor is not None and _crossed(x[-1], x_new[-1], load_factor)
+                                              and abs(load_factor - x[-1]) <= abs(level - x[-1])):
+                    crossed = Load(level - x[-1])  # a requested level first: the path goes on from it
+                elif load_factor is not None and control != "load" and _crossed(x[-1], x_new[-1], load_factor):
                     crossed = Load(load_factor - x[-1])
                 elif (displacement is not None and control != "displacement"
                       and _crossed(watched(x), watched(x_new), displacement)):
@@ -357,7 +402,22 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                     if ok2:
                         x_new = x_land
                         n_its += res2.iterations
-                    stopped = "load_factor" if isinstance(crossed, Load) else "displacement"
+                    if level is not None and isinstance(crossed, Load) and crossed.size == level - x[-1]:
+                        if not ok2:  # the landing failed: take the step again, shorter
+                            in_row += 1
+                            counters.cutbacks += 1
+                            if in_row > max_cuts:
+                                converged, stopped = False, "not converged"
+                                if raise_on_failure:
+                                    raise ConvergenceError(f"the path could not land on load factor {level:.6g} "
+                                                           f"after {max_cuts} step cuts in a row", history)
+                                break
+                            size = size / 2.0
+                            system.release()
+                            a, _ = tangent(x)
+                            continue
+                    else:
+                        stopped = "load_factor" if isinstance(crossed, Load) else "displacement"
                 elif control == "load" and abs(x_new[-1] - load_factor) <= 1e-12 * abs(load_factor):
                     stopped = "load_factor"
                 elif control == "displacement" and abs(watched(x_new) - displacement) <= 1e-12 * abs(displacement):
@@ -367,6 +427,12 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                 counters.steps += 1
                 for load in model.dependent_loads:
                     load.commit(x[:-1])
+                on = [lv for lv in levels if abs(x[-1] - lv) <= 1e-12 * abs(lv)]
+                if on:  # on a requested level up to round-off: exactly on it
+                    x[-1] = on[0]
+                    fixed, values = prescribed_values(model, on[0])
+                    x[fixed] = values
+                    landed.append(len(states))
                 a, neg = tangent(x)  # the next predictor, and this state's inertia
                 states.append(x[:-1].copy())
                 lams.append(float(x[-1]))
@@ -378,13 +444,48 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                 if stopped != "max_steps":
                     break
                 size *= step_factor(result.iterations, target)
+                if step_angle and control == "arc-length" and prev_inc is not None:
+                    turn = _turn(prev_inc, last, w, psi2)
+                    if turn > step_angle:  # the path bends (a limit point): shorter steps
+                        size *= step_angle / turn
+                prev_inc = last
                 if max_step is not None:
                     size = np.copysign(min(abs(size), max_step * abs(size0)), size)
         finally:
             report.close()
     check_state(model, np.array(states), "the equilibrium path", stresses=isinstance(system, SerialSystem))
     return PathResult(model, np.array(lams), np.array(states), pivots, its, history, converged, stopped,
-                      control, dof, time.perf_counter() - t0, counters.copy())
+                      control, dof, time.perf_counter() - t0, counters.copy(), at=landed)
+
+
+def _turn(inc1, inc2, w, psi2):
+    """The angle [deg] between two arc-length increments (du, dlambda) in the constraint's norm."""
+    (du1, dl1), (du2, dl2) = inc1, inc2
+    n1 = np.sqrt(du1 @ (w * du1) + psi2 * dl1 * dl1)
+    n2 = np.sqrt(du2 @ (w * du2) + psi2 * dl2 * dl2)
+    if not (n1 > 0 and n2 > 0):
+        return 0.0
+    c = (du1 @ (w * du2) + psi2 * dl1 * dl2) / (n1 * n2)
+    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+
+
+def _levels(at):
+    """The requested load factors as a sorted list of distinct finite non-zero numbers."""
+    if at is None:
+        return []
+    try:
+        values = np.atleast_1d(np.asarray(at, dtype=float)).ravel()
+    except (TypeError, ValueError):
+        raise InputError(f"at = {at!r}: expected load factors (numbers)") from None
+    if not np.all(np.isfinite(values)) or np.any(values == 0):
+        raise InputError(f"at = {at!r}: load factors must be finite and non-zero (the start is state 0)")
+    return sorted(set(values.tolist()))
+
+
+def _level_crossed(levels, before, after):
+    """The requested level a step from load factor ``before`` to ``after`` crosses first, or None."""
+    hit = [lv for lv in levels if _crossed(before, after, lv)]
+    return min(hit, key=lambda lv: abs(lv - before)) if hit else None
 
 
 def _crossed(before, after, goal):
