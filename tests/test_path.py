@@ -288,3 +288,11 @@ def test_requested_levels_are_checked():
     for bad in ([0.0, 0.5], ["half"], [np.nan]):
         with pytest.raises(ancf.InputError, match="at = "):
             model.solve_path(at=bad)
+
+
+def test_a_path_short_of_its_target_says_so():
+    """max_steps reached before the target: a warning naming the load factor reached."""
+    model, _ = pb.end_shear_cantilever(7)
+    with pytest.warns(RuntimeWarning, match=r"stopped after max_steps = 3 steps at load factor 0\.\d+, short of"):
+        path = model.solve_path(max_steps=3, steps=3)
+    assert path.stopped == "max_steps" and path.load_factor < 1.0

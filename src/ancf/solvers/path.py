@@ -30,6 +30,7 @@ serves the corrector. Step sizes adapt as in :mod:`.static` (:mod:`.steps`): gro
 steps, shrunk after hard ones, halved on failure.
 """
 import time
+import warnings
 
 import numpy as np
 
@@ -454,6 +455,11 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
         finally:
             report.close()
     check_state(model, np.array(states), "the equilibrium path", stresses=isinstance(system, SerialSystem))
+    if stopped == "max_steps":
+        goal = (f"load factor {load_factor:g}" if load_factor is not None else f"displacement {displacement:g}")
+        warnings.warn(f"the path stopped after max_steps = {max_steps} steps at load factor {lams[-1]:.6g}, short "
+                      f"of its target ({goal}): raise max_steps, or use larger steps (steps=)", RuntimeWarning,
+                      stacklevel=2)
     return PathResult(model, np.array(lams), np.array(states), pivots, its, history, converged, stopped,
                       control, dof, time.perf_counter() - t0, counters.copy(), at=landed)
 
