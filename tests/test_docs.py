@@ -99,8 +99,11 @@ def _solvers(ns, out):
 
 def _user_guide(ns, out):
     """Tutorial: the tip about (-0.9996, 0, 0) as the comment says; the located point on the tip
-    edge moves like the tip nodes; the pendulum's total energy conserved (trapezoidal rule)."""
-    strip, post, pendulum = ns
+    edge moves like the tip nodes; the half plate's mid-span sag as stated (tests/test_symmetry.py
+    checks it against the full plate); the pendulum's total energy conserved (trapezoidal rule)."""
+    strip, post, symmetry, pendulum = ns
+    sag = symmetry["half"].displacement(symmetry["mesh"].edge("x1")[0])
+    np.testing.assert_allclose(sag, [0.0, 0.0002, -0.0629], atol=5e-5)
     u = strip["result"].displacement(strip["tip"][0])
     np.testing.assert_allclose(u, [-0.9996, 0.0, 0.0], atol=5e-4)
     assert post["el"] == strip["mesh"].n_elements - 1 and abs(post["xi"] - 1.0) < 1e-9
