@@ -103,7 +103,13 @@ def _user_guide(ns, out):
     checks it against the full plate); the pendulum's total energy conserved (trapezoidal rule)."""
     strip, post, symmetry, pendulum = ns
     sag = symmetry["half"].displacement(symmetry["mesh"].edge("x1")[0])
-    np.testing.assert_allclose(sag, [0.0, 0.0002, -0.0629], atol=5e-5)
+    ancf = symmetry["ancf"]  # the plate clamped at both ends, whose half the page models
+    mesh = ancf.rectangle(2.0, 0.5, 6, 2, thickness=0.02)
+    full = ancf.Model(mesh, ancf.Material(2e7, 0.3, 1000.0)).fix(mesh.edge("x0"), "all").fix(mesh.edge("x1"), "all")
+    full.add_gravity()
+    mid = full.solve_static(steps=2).displacement(mesh.nearest_node((1.0, 0.0, 0.0)))
+    np.testing.assert_allclose(sag, mid, atol=1e-8 * abs(mid[2]))
+    assert abs(sag[2]) > 0.05  # the stated sag of about 6 cm: beyond the linear range
     u = strip["result"].displacement(strip["tip"][0])
     np.testing.assert_allclose(u, [-0.9996, 0.0, 0.0], atol=5e-4)
     assert post["el"] == strip["mesh"].n_elements - 1 and abs(post["xi"] - 1.0) < 1e-9

@@ -437,16 +437,26 @@ def orient(nodes, elements, normal=(0.0, 0.0, 1.0)):
 def _surface_values(f, U, V, what):
     """f(U, V) as an array (U.shape + (3,)): f may return that or three arrays."""
     try:
-        out = np.asarray(f(U, V), dtype=float)
+        out = f(U, V)
     except MeshError:
         raise
     except Exception as exc:
         raise MeshError(f"surface_mesh: {what} failed at the grid points: {type(exc).__name__}: {exc}") from None
-    if out.shape == (3,) + U.shape:
+    return _points(out, U.shape, what)
+
+
+def _points(out, shape, what):
+    """A map's output as an array shape + (3,) of finite numbers, or MeshError naming ``what``."""
+    try:
+        out = np.asarray(out, dtype=float)
+    except (TypeError, ValueError):
+        raise MeshError(f"surface_mesh: {what} did not return numbers") from None
+    shape = tuple(shape)
+    if out.shape == (3,) + shape:
         out = np.moveaxis(out, 0, -1)
-    if out.shape != U.shape + (3,):
-        raise MeshError(f"surface_mesh: {what} returned shape {out.shape} for {U.size} points: expected "
-                        f"{U.shape + (3,)} (x, y, z per point) or three arrays")
+    if out.shape != shape + (3,):
+        raise MeshError(f"surface_mesh: {what} returned shape {out.shape} for {int(np.prod(shape))} points: "
+                        f"expected {shape + (3,)} (x, y, z per point) or three arrays")
     if not np.all(np.isfinite(out)):
         raise MeshError(f"surface_mesh: {what} is not finite at some grid point")
     return out
@@ -485,8 +495,7 @@ def surface_mesh(X, u, v, thickness, derivatives=None, check_memory=True):
             Xu, Xv = derivatives(U, V)
         except (TypeError, ValueError) as exc:
             raise MeshError(f"surface_mesh: derivatives(u, v) must return (X_u, X_v): {exc}") from None
-        Xu = _surface_values(lambda a, b: Xu, U, V, "X_u")
-        Xv = _surface_values(lambda a, b: Xv, U, V, "X_v")
+        Xu, Xv = _points(Xu, U.shape, "X_u"), _points(Xv, U.shape, "X_v")
     else:
         du = np.minimum(np.r_[np.diff(u), np.inf], np.r_[np.inf, np.diff(u)])[None, :] * 1e-3 + 0 * V
         dv = np.minimum(np.r_[np.diff(v), np.inf], np.r_[np.inf, np.diff(v)])[:, None] * 1e-3 + 0 * U

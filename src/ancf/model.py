@@ -163,13 +163,18 @@ class Model:
                 raise ConstraintError(f"fix: a prescribed value {change:.3g} away from its initial value is more "
                                       f"than {MAX_PRESCRIBED_CHANGE:.0e} times the plate's size (or, for a "
                                       "gradient, than 1e6): check the values")
-        for d, v in zip(dofs.tolist(), vals.tolist()):
+        self._prescribe(dofs, vals)
+        return self
+
+    def _prescribe(self, dofs, vals):
+        """Coordinates ``dofs`` fixed at ``vals``; refused when one is already fixed elsewhere."""
+        for d, v in zip(np.asarray(dofs).tolist(), np.asarray(vals, dtype=float).tolist()):
             old = self._fixed.get(d)
             if old is not None and old != v:
                 raise ConstraintError(f"coordinate {d} ({NAMES[d % 12]} of node {d // 12}) is fixed twice "
                                       f"with different values ({old} and {v})")
+        for d, v in zip(np.asarray(dofs).tolist(), np.asarray(vals, dtype=float).tolist()):
             self._fixed[d] = v
-        return self
 
     def fix_symmetry(self, nodes, normal):
         """A symmetry plane through ``nodes`` with ``normal`` along x, y or z: fixes the
@@ -178,12 +183,7 @@ class Model:
         across it), whatever the nodal frames, at their initial values
         (:func:`ancf.constraints.symmetry_coordinates`, which refuses oblique cases)."""
         dofs = symmetry_coordinates(self.e0.reshape(-1, 12), nodes, normal)
-        for d in dofs.tolist():
-            old = self._fixed.get(d)
-            if old is not None and old != self.e0[d]:
-                raise ConstraintError(f"coordinate {d} ({NAMES[d % 12]} of node {d // 12}) is fixed twice "
-                                      f"with different values ({old} and {self.e0[d]})")
-            self._fixed[d] = float(self.e0[d])
+        self._prescribe(dofs, self.e0[dofs])
         return self
 
     @property

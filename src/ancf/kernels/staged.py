@@ -550,7 +550,7 @@ class _Timing:
             return n
         if 1 not in self.seconds:
             return 1
-        best = 1 if self.seconds[1] <= self.seconds[n] else n
+        best = self._faster(n)
         self.calls += 1
         if self.calls >= self.probe_at:
             self.gap = min(2 * self.gap, self.MAX_GAP)
@@ -558,11 +558,17 @@ class _Timing:
             return n if best == 1 else 1
         return best
 
+    def _faster(self, n):
+        """1 or n, whichever has the smaller mean (both measured); None before that."""
+        if len(self.seconds) < 2:
+            return None
+        return 1 if self.seconds[1] <= self.seconds[n] else n
+
     def record(self, count, n, seconds):
-        before = None if len(self.seconds) < 2 else (1 if self.seconds[1] <= self.seconds[n] else n)
+        before = self._faster(n)
         old = self.seconds.get(count)
         self.seconds[count] = seconds if old is None else 0.5 * (old + seconds)
-        if before is not None and before != (1 if self.seconds[1] <= self.seconds[n] else n):
+        if before is not None and before != self._faster(n):
             self.gap = self.FIRST_GAP  # the faster count changed: look again soon
             self.probe_at = self.calls + self.gap
 
@@ -595,14 +601,15 @@ def _run(parallel, serial, what, label, args, ne):
     thread the serial twin runs (``serial``, if there is one); inside :class:`adaptive` the
     parallel form runs on the thread count its timings favour."""
     n = nb.get_num_threads()
+    name = f"the {label + ' ' if label else ''}{what} kernel"
     if n == 1 or not getattr(_auto, "on", False):
         kernel = serial if n == 1 and serial is not None else parallel
-        announce(kernel, args, f"the {label + ' ' if label else ''}{what} kernel", COMPILE_SECONDS[kernel])
+        announce(kernel, args, name, COMPILE_SECONDS[kernel])
         kernel(*args)
         return
     timing = _timings.setdefault((parallel, ne), _Timing())
     count = timing.pick(n)
-    compiles = announce(parallel, args, f"the {label + ' ' if label else ''}{what} kernel", COMPILE_SECONDS[parallel])
+    compiles = announce(parallel, args, name, COMPILE_SECONDS[parallel])
     if count != n:
         nb.set_num_threads(count)
     try:

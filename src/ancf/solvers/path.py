@@ -363,6 +363,18 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                     ok = False  # a jump to another branch along a stiff direction: refused
                 history.append({"load_factor": float(x_new[-1]), "residuals": result.residuals if result else [],
                                 "converged": ok})
+                n_its = result.iterations if ok else 0
+                # a requested level crossed before the target: land on it, the path goes on from it
+                level = _level_crossed(levels, x[-1], x_new[-1]) if ok and control != "load" else None
+                if level is not None and load_factor is not None and _crossed(x[-1], x_new[-1], load_factor) \
+                        and abs(load_factor - x[-1]) <= abs(level - x[-1]):
+                    level = None  # the target comes first
+                if level is not None:
+                    ok, x_land, res2 = _land(model, system, solver, x, x_new, Load(level - x[-1]), dof, force_scale,
+                                             history)
+                    if ok:
+                        x_new = x_land
+                        n_its += res2.iterations
                 if not ok:
                     in_row += 1
                     counters.cutbacks += 1
@@ -385,40 +397,18 @@ def solve_path(model, control="arc-length", load_factor=None, displacement=None,
                 in_row = 0
                 # a target crossed by this step: land on it from the state before
                 crossed = None
-                level = _level_crossed(levels, x[-1], x_new[-1]) if control != "load" else None
-                if level is not None and not (load_factor is not None and _crossed(x[-1], x_new[-1], load_factor)
-                                              and abs(load_factor - x[-1]) <= abs(level - x[-1])):
-                    crossed = Load(level - x[-1])  # a requested level first: the path goes on from it
-                elif load_factor is not None and control != "load" and _crossed(x[-1], x_new[-1], load_factor):
+                if level is None and load_factor is not None and control != "load" \
+                        and _crossed(x[-1], x_new[-1], load_factor):
                     crossed = Load(load_factor - x[-1])
-                elif (displacement is not None and control != "displacement"
+                elif (level is None and displacement is not None and control != "displacement"
                       and _crossed(watched(x), watched(x_new), displacement)):
                     crossed = Displacement(k, displacement - watched(x))
-                n_its = result.iterations
                 if crossed is not None:
-                    ok2, x_land, res2 = _step(model, system, solver, x, None, crossed, 1.0, force_scale,
-                                              guess=_interpolate(x, x_new, crossed, dof))
-                    history.append({"load_factor": float(x_land[-1]), "residuals": res2.residuals, "converged": ok2,
-                                    "landing": True})
+                    ok2, x_land, res2 = _land(model, system, solver, x, x_new, crossed, dof, force_scale, history)
                     if ok2:
                         x_new = x_land
                         n_its += res2.iterations
-                    if level is not None and isinstance(crossed, Load) and crossed.size == level - x[-1]:
-                        if not ok2:  # the landing failed: take the step again, shorter
-                            in_row += 1
-                            counters.cutbacks += 1
-                            if in_row > max_cuts:
-                                converged, stopped = False, "not converged"
-                                if raise_on_failure:
-                                    raise ConvergenceError(f"the path could not land on load factor {level:.6g} "
-                                                           f"after {max_cuts} step cuts in a row", history)
-                                break
-                            size = size / 2.0
-                            system.release()
-                            a, _ = tangent(x)
-                            continue
-                    else:
-                        stopped = "load_factor" if isinstance(crossed, Load) else "displacement"
+                    stopped = "load_factor" if isinstance(crossed, Load) else "displacement"
                 elif control == "load" and abs(x_new[-1] - load_factor) <= 1e-12 * abs(load_factor):
                     stopped = "load_factor"
                 elif control == "displacement" and abs(watched(x_new) - displacement) <= 1e-12 * abs(displacement):
@@ -496,6 +486,17 @@ def _level_crossed(levels, before, after):
 
 def _crossed(before, after, goal):
     return (before - goal) * (after - goal) <= 0 and after != before and before != goal
+
+
+def _land(model, system, solver, x, x_new, constraint, dof, force_scale, history):
+    """A load or displacement step from x onto a target the step to x_new crossed, started
+    between them (:func:`_interpolate`); recorded in ``history``. Returns (converged, the
+    landed [e, lambda], the NewtonResult)."""
+    ok, x_land, result = _step(model, system, solver, x, None, constraint, 1.0, force_scale,
+                               guess=_interpolate(x, x_new, constraint, dof))
+    history.append({"load_factor": float(x_land[-1]), "residuals": result.residuals, "converged": ok,
+                    "landing": True})
+    return ok, x_land, result
 
 
 def _interpolate(x, x_new, constraint, dof):
